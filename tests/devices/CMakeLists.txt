@@ -1,0 +1,1 @@
+ldv_add_test_suite(ldv_devices_tests LIBS ldv_devices)
