@@ -1,0 +1,3 @@
+if(TARGET ldv_sim)
+  ldv_add_test_suite(ldv_sim_tests LIBS ldv_sim)
+endif()
