@@ -1,0 +1,73 @@
+#pragma once
+// The simulated LDV (Polytec OFV-5000 controller + OFV-505 head) and its velocity output, on a
+// shared World and Clock. Every command costs a serial round trip of device time; focus moves
+// cost motor travel and settling; the built-in autofocus sweeps its span (about 15 s for the full
+// range) and can be fooled by secondary peaks. The velocity output is the surface velocity at the
+// spot driven by the people's speech and the noise sources, through the surface's modes, plus a
+// level-dependent noise floor, speckle spikes and dropouts; volts = velocity / range, +-10 V.
+//
+// The truth accessors at the end are for tests and benchmarks only: the engine never calls them.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "ldv/devices/clock.h"
+#include "ldv/devices/velocity_source.h"
+#include "ldv/devices/vibrometer.h"
+#include "ldv/sim/ldv_model.h"
+#include "ldv/sim/world.h"
+
+namespace ldv::sim {
+
+// Model parameters come from the scene (LevelModelParams::from_scene(world->scene())).
+std::shared_ptr<Vibrometer> make_sim_vibrometer(std::shared_ptr<World> world,
+                                                std::shared_ptr<Clock> clock, std::uint64_t seed);
+// Same with explicit parameters (tests).
+std::shared_ptr<Vibrometer> make_sim_vibrometer(std::shared_ptr<World> world,
+                                                std::shared_ptr<Clock> clock, std::uint64_t seed,
+                                                const LevelModelParams& params);
+
+// `ldv` supplies the velocity range (and must be a simulated vibrometer for that; otherwise the
+// range stays 1 mm/s/V). The first read starts at the clock's time of that call.
+std::shared_ptr<VelocitySource> make_sim_velocity_source(std::shared_ptr<World> world,
+                                                         std::shared_ptr<Clock> clock,
+                                                         std::shared_ptr<Vibrometer> ldv,
+                                                         std::uint64_t seed,
+                                                         double sample_rate_hz = 48000);
+
+// ---- truth (tests and benchmarks only) ------------------------------------------------------
+
+struct LdvTruth {
+  BeamHit hit;  // where the beam is now
+  bool laser_on = true;
+  int focus_step = 0;             // where the focus motor is now
+  double distance_m = 0;          // focus distance D of the hit (0 when nothing is hit)
+  double best_focus_step = 0;     // true best step for D (NaN when nothing is hit)
+  double true_level = 0;          // level without read noise at the current step (0..512)
+  double best_level = 0;          // true level at the best step (same spot)
+  double mean_level_at_best = 0;  // mean_signal_level at the best step (no speckle)
+  double velocity_range_mm_s_per_v = 1;
+};
+
+// Truth of a simulated vibrometer at the clock's current time; nullopt if `ldv` is not one.
+std::optional<LdvTruth> ldv_truth(const Vibrometer& ldv);
+// The parameters a simulated vibrometer uses; nullopt if `ldv` is not one.
+std::optional<LevelModelParams> ldv_model_params(const Vibrometer& ldv);
+
+// The same truth for arbitrary PTU angles and focus step (no device needed).
+LdvTruth ldv_truth_for(const World& world, const LevelModelParams& params, std::uint64_t seed,
+                       double ptu_pan_rad, double ptu_tilt_rad, int focus_step, double time_s);
+
+// Clean speech of one person as sound pressure (Pa) at 1 m from the mouth, `frames` samples at
+// `sample_rate_hz` from device time start_s (zero where the person is silent). Empty if no such
+// person or no speech file.
+std::vector<float> clean_speech_pa_at_1m(const World& world, int person_id, double start_s,
+                                         std::size_t frames, double sample_rate_hz = 48000);
+// The same speech as it arrives at a point: 1/r spreading and r / 343 m/s delay from the mouth.
+std::vector<float> clean_speech_pa_at(const World& world, int person_id,
+                                      const Eigen::Vector3d& point_world, double start_s,
+                                      std::size_t frames, double sample_rate_hz = 48000);
+
+}  // namespace ldv::sim
