@@ -1,0 +1,81 @@
+#pragma once
+// Moving-target detection in the PTZ feed while the camera is still (paper Section V.A: "once a
+// human target is found"): background subtraction (OpenCV MOG2, shadows suppressed), blob
+// filtering, an optional HOG people detector to confirm person blobs, and tracks with stable ids
+// (greedy IoU association with a constant-velocity prediction).
+//
+// A small class with an explicit update(): feed every frame in order; no threads. Call reset()
+// whenever the camera moves (the background model is only valid for a still camera).
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace cv {
+class BackgroundSubtractorMOG2;
+class HOGDescriptor;
+}  // namespace cv
+
+namespace ldv::vision {
+
+enum class TargetKind { person, vehicle, other };
+
+struct Track {
+  int id = 0;    // stable across frames; never reused
+  cv::Rect box;  // latest (smoothed) box
+  cv::Point2d velocity_px_per_frame{0.0, 0.0};
+  TargetKind kind = TargetKind::other;
+  int hits = 0;            // frames with a matched detection
+  int missed_frames = 0;   // consecutive frames without one
+  bool confirmed = false;  // hit often enough to be reported
+  bool hog_confirmed = false;
+};
+
+struct TargetParams {
+  int history = 300;               // MOG2 history (frames)
+  double var_threshold = 25.0;     // MOG2 squared Mahalanobis threshold
+  double learning_rate = -1.0;     // MOG2 rate; -1 = automatic from history
+  int warmup_frames = 5;           // frames learnt before anything is reported
+  int min_area_px = 150;           // foreground blobs smaller than this are noise (or the laser)
+  int merge_gap_px = 6;            // blobs this close are one target (split by similar colours)
+  double person_min_aspect = 1.3;  // height / width at or above this is a person
+  double match_iou = 0.15;         // association threshold against the predicted box
+  int confirm_hits = 2;            // hits before a track is reported
+  int max_missed = 8;              // frames a track survives without detections
+  double box_smoothing = 0.5;      // weight of the new detection in the box update
+  bool use_hog = false;            // run cv::HOGDescriptor's people detector on person blobs
+};
+
+class TargetDetector {
+ public:
+  explicit TargetDetector(const TargetParams& params = {});
+  ~TargetDetector();
+  TargetDetector(const TargetDetector&) = delete;
+  TargetDetector& operator=(const TargetDetector&) = delete;
+
+  // Processes the next frame; returns the confirmed tracks (live ones, possibly coasting).
+  std::vector<Track> update(const cv::Mat& frame_bgr);
+  void reset();
+
+  const std::vector<cv::Rect>& detections() const { return detections_; }  // this frame's blobs
+  const cv::Mat& foreground() const { return foreground_; }                // CV_8U, 255 = moving
+  const std::vector<Track>& all_tracks() const { return tracks_; }
+
+ private:
+  TargetParams params_;
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
+  std::unique_ptr<cv::HOGDescriptor> hog_;
+  std::vector<Track> tracks_;
+  std::vector<cv::Rect> detections_;
+  cv::Mat foreground_;
+  int frames_ = 0;
+  int next_id_ = 1;
+};
+
+// Foreground blobs of a binary mask as boxes: morphological clean-up, components, merge of boxes
+// closer than merge_gap_px, area filter. Exposed for tests.
+std::vector<cv::Rect> foreground_blobs(const cv::Mat& foreground, int min_area_px,
+                                       int merge_gap_px);
+
+double box_iou(const cv::Rect& a, const cv::Rect& b);
+
+}  // namespace ldv::vision

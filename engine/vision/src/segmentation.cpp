@@ -1,0 +1,490 @@
+#include "ldv/vision/segmentation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <unordered_map>
+#include <unordered_set>
+
+namespace ldv::vision {
+namespace {
+
+struct DisjointSet {
+  std::vector<int> parent;
+  explicit DisjointSet(int n) : parent(static_cast<std::size_t>(n)) {
+    std::iota(parent.begin(), parent.end(), 0);
+  }
+  int find(int a) {
+    while (parent[static_cast<std::size_t>(a)] != a) {
+      parent[static_cast<std::size_t>(a)] =
+          parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      a = parent[static_cast<std::size_t>(a)];
+    }
+    return a;
+  }
+  // Returns the surviving root.
+  int unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return a;
+    if (a > b) std::swap(a, b);
+    parent[static_cast<std::size_t>(b)] = a;
+    return a;
+  }
+};
+
+// Connected regions of 4-neighbours for which same(y0, x0, y1, x1) holds.
+template <typename Same>
+cv::Mat label_connected(cv::Size size, Same same) {
+  const int w = size.width, h = size.height;
+  DisjointSet ds(w * h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (x + 1 < w && same(y, x, y, x + 1)) ds.unite(y * w + x, y * w + x + 1);
+      if (y + 1 < h && same(y, x, y + 1, x)) ds.unite(y * w + x, (y + 1) * w + x);
+    }
+  }
+  cv::Mat labels(size, CV_32S);
+  for (int y = 0; y < h; ++y) {
+    int* l = labels.ptr<int>(y);
+    for (int x = 0; x < w; ++x) l[x] = ds.find(y * w + x);
+  }
+  relabel_compact(labels);
+  return labels;
+}
+
+// Merges every region smaller than min_area into the adjacent region of the closest mean colour.
+// `colour` is CV_32FC3 of the same size as labels (compact ids).
+void merge_small_regions(cv::Mat& labels, const cv::Mat& colour, int min_area) {
+  double max_id = 0.0;
+  cv::minMaxLoc(labels, nullptr, &max_id);
+  const int n = static_cast<int>(max_id) + 1;
+  std::vector<int> area(static_cast<std::size_t>(n), 0);
+  std::vector<cv::Vec3d> sum(static_cast<std::size_t>(n), cv::Vec3d(0, 0, 0));
+  std::unordered_set<std::uint64_t> edges;
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* below = y + 1 < labels.rows ? labels.ptr<int>(y + 1) : nullptr;
+    const cv::Vec3f* c = colour.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      const auto id = static_cast<std::size_t>(l[x]);
+      ++area[id];
+      sum[id] += cv::Vec3d(c[x][0], c[x][1], c[x][2]);
+      auto add = [&](int other) {
+        if (other == l[x]) return;
+        const auto a = static_cast<std::uint64_t>(std::min(other, l[x]));
+        const auto b = static_cast<std::uint64_t>(std::max(other, l[x]));
+        edges.insert((a << 32) | b);
+      };
+      if (x + 1 < labels.cols) add(l[x + 1]);
+      if (below) add(below[x]);
+    }
+  }
+  std::vector<std::vector<int>> nbrs(static_cast<std::size_t>(n));
+  for (std::uint64_t e : edges) {
+    const int a = static_cast<int>(e >> 32), b = static_cast<int>(e & 0xffffffffu);
+    nbrs[static_cast<std::size_t>(a)].push_back(b);
+    nbrs[static_cast<std::size_t>(b)].push_back(a);
+  }
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return area[static_cast<std::size_t>(a)] < area[static_cast<std::size_t>(b)];
+  });
+  DisjointSet ds(n);
+  for (int pass = 0; pass < 3; ++pass) {
+    bool changed = false;
+    for (int r : order) {
+      const int root = ds.find(r);
+      const auto ri = static_cast<std::size_t>(root);
+      if (area[ri] >= min_area) continue;
+      const cv::Vec3d mean = sum[ri] / std::max(area[ri], 1);
+      int best = -1;
+      double best_d = 0.0;
+      for (int nb : nbrs[static_cast<std::size_t>(r)]) {
+        const int other = ds.find(nb);
+        if (other == root) continue;
+        const auto oi = static_cast<std::size_t>(other);
+        const cv::Vec3d d = sum[oi] / std::max(area[oi], 1) - mean;
+        const double dist = d.dot(d);
+        if (best < 0 || dist < best_d) {
+          best = other;
+          best_d = dist;
+        }
+      }
+      if (best < 0) continue;
+      const int merged = ds.unite(root, best);
+      const int gone = merged == root ? best : root;
+      area[static_cast<std::size_t>(merged)] += area[static_cast<std::size_t>(gone)];
+      sum[static_cast<std::size_t>(merged)] += sum[static_cast<std::size_t>(gone)];
+      // Keep the neighbour list reachable from the survivor.
+      auto& dst = nbrs[static_cast<std::size_t>(merged)];
+      const auto& src = nbrs[static_cast<std::size_t>(gone)];
+      dst.insert(dst.end(), src.begin(), src.end());
+      if (merged != r) {
+        const auto& own = nbrs[static_cast<std::size_t>(r)];
+        dst.insert(dst.end(), own.begin(), own.end());
+      }
+      changed = true;
+    }
+    if (!changed) break;
+  }
+  for (int y = 0; y < labels.rows; ++y) {
+    int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) l[x] = ds.find(l[x]);
+  }
+  relabel_compact(labels);
+}
+
+// 8-bit OpenCV Lab (L*255/100, a+128, b+128) to CIE units.
+inline cv::Vec3f lab_from_8u(const cv::Vec3b& v) {
+  return {v[0] * (100.0f / 255.0f), static_cast<float>(v[1]) - 128.0f,
+          static_cast<float>(v[2]) - 128.0f};
+}
+
+cv::Mat lab_float(const cv::Mat& bgr) {
+  cv::Mat lab8;
+  cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
+  cv::Mat out(bgr.size(), CV_32FC3);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* in = lab8.ptr<cv::Vec3b>(y);
+    cv::Vec3f* o = out.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < bgr.cols; ++x) o[x] = lab_from_8u(in[x]);
+  }
+  return out;
+}
+
+// Joint spatial-range mean shift with flat kernels on a CV_32FC3 image, parallel over rows.
+cv::Mat mean_shift_filter(const cv::Mat& lab, int hs, double hr, int iterations, int threads) {
+  cv::Mat out(lab.size(), CV_32FC3);
+  const float hr2 = static_cast<float>(hr * hr);
+  const int w = lab.cols, h = lab.rows;
+  cv::parallel_for_(
+      cv::Range(0, h),
+      [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+          cv::Vec3f* o = out.ptr<cv::Vec3f>(y);
+          for (int x = 0; x < w; ++x) {
+            float cx = static_cast<float>(x), cy = static_cast<float>(y);
+            cv::Vec3f c = lab.at<cv::Vec3f>(y, x);
+            for (int it = 0; it < iterations; ++it) {
+              const int ix = static_cast<int>(std::lround(cx)),
+                        iy = static_cast<int>(std::lround(cy));
+              const int x0 = std::max(0, ix - hs), x1 = std::min(w - 1, ix + hs);
+              const int y0 = std::max(0, iy - hs), y1 = std::min(h - 1, iy + hs);
+              float sx = 0.f, sy = 0.f, n = 0.f;
+              cv::Vec3f sc(0.f, 0.f, 0.f);
+              for (int qy = y0; qy <= y1; ++qy) {
+                const cv::Vec3f* row = lab.ptr<cv::Vec3f>(qy);
+                for (int qx = x0; qx <= x1; ++qx) {
+                  const cv::Vec3f d = row[qx] - c;
+                  if (d.dot(d) > hr2) continue;
+                  sx += static_cast<float>(qx);
+                  sy += static_cast<float>(qy);
+                  sc += row[qx];
+                  n += 1.f;
+                }
+              }
+              if (n <= 0.f) break;
+              const float nx = sx / n, ny = sy / n;
+              const cv::Vec3f nc = sc * (1.f / n);
+              const cv::Vec3f dc = nc - c;
+              const float shift = std::abs(nx - cx) + std::abs(ny - cy) + std::sqrt(dc.dot(dc));
+              cx = nx;
+              cy = ny;
+              c = nc;
+              if (shift < 0.3f) break;
+            }
+            o[x] = c;
+          }
+        }
+      },
+      std::max(1, threads));
+  return out;
+}
+
+}  // namespace
+
+int relabel_compact(cv::Mat& labels) {
+  CV_Assert(labels.type() == CV_32S);
+  std::unordered_map<int, int> map;
+  map.reserve(1024);
+  for (int y = 0; y < labels.rows; ++y) {
+    int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      auto [it, inserted] = map.try_emplace(l[x], static_cast<int>(map.size()));
+      l[x] = it->second;
+    }
+  }
+  return static_cast<int>(map.size());
+}
+
+std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
+                                     int outline_min_px) {
+  CV_Assert(bgr.type() == CV_8UC3 && labels.type() == CV_32S && bgr.size() == labels.size());
+  double max_id = 0.0;
+  cv::minMaxLoc(labels, nullptr, &max_id);
+  const int n = labels.empty() ? 0 : static_cast<int>(max_id) + 1;
+  std::vector<Region> regions(static_cast<std::size_t>(n));
+  std::vector<cv::Vec3d> sum_bgr(static_cast<std::size_t>(n), cv::Vec3d(0, 0, 0));
+  std::vector<cv::Vec3d> sum_lab(static_cast<std::size_t>(n), cv::Vec3d(0, 0, 0));
+  std::vector<double> sx(static_cast<std::size_t>(n), 0.0), sy(static_cast<std::size_t>(n), 0.0);
+  std::vector<double> grad(static_cast<std::size_t>(n), 0.0);
+  std::vector<int> interior(static_cast<std::size_t>(n), 0);
+  std::vector<cv::Point> lo(static_cast<std::size_t>(n), cv::Point(labels.cols, labels.rows));
+  std::vector<cv::Point> hi(static_cast<std::size_t>(n), cv::Point(-1, -1));
+  cv::Mat grey, gx, gy, lab8;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
+  cv::Sobel(grey, gx, CV_16S, 1, 0);
+  cv::Sobel(grey, gy, CV_16S, 0, 1);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* up = y > 0 ? labels.ptr<int>(y - 1) : nullptr;
+    const int* down = y + 1 < labels.rows ? labels.ptr<int>(y + 1) : nullptr;
+    const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(y);
+    const cv::Vec3b* lb = lab8.ptr<cv::Vec3b>(y);
+    const short* dx = gx.ptr<short>(y);
+    const short* dy = gy.ptr<short>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      const auto id = static_cast<std::size_t>(l[x]);
+      Region& r = regions[id];
+      ++r.area_px;
+      sum_bgr[id] += cv::Vec3d(c[x][0], c[x][1], c[x][2]);
+      const cv::Vec3f lf = lab_from_8u(lb[x]);
+      sum_lab[id] += cv::Vec3d(lf[0], lf[1], lf[2]);
+      sx[id] += x;
+      sy[id] += y;
+      lo[id].x = std::min(lo[id].x, x);
+      lo[id].y = std::min(lo[id].y, y);
+      hi[id].x = std::max(hi[id].x, x);
+      hi[id].y = std::max(hi[id].y, y);
+      const bool inside = up && down && x > 0 && x + 1 < labels.cols && up[x] == l[x] &&
+                          down[x] == l[x] && l[x - 1] == l[x] && l[x + 1] == l[x];
+      if (inside) {
+        grad[id] += (std::abs(dx[x]) + std::abs(dy[x])) / 8.0;
+        ++interior[id];
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    Region& r = regions[k];
+    r.id = i;
+    if (r.area_px == 0) continue;
+    const double a = r.area_px;
+    r.bbox = cv::Rect(lo[k], hi[k] + cv::Point(1, 1));
+    r.centroid_px = {sx[k] / a, sy[k] / a};
+    r.mean_bgr = sum_bgr[k] / a;
+    r.mean_lab = sum_lab[k] / a;
+    const double b = r.mean_bgr[0], g = r.mean_bgr[1], red = r.mean_bgr[2];
+    r.red_reflectance = red / 255.0;
+    r.redness = std::max(0.0, red - std::max(g, b)) / 255.0;
+    const double mx = std::max({b, g, red}), mn = std::min({b, g, red});
+    const double saturation = mx > 0.0 ? (mx - mn) / mx : 0.0;
+    r.whiteness = (mn / 255.0) * (1.0 - saturation);
+    const double mean_grad = interior[k] > 0 ? grad[k] / interior[k] : 0.0;
+    r.smoothness = 1.0 / (1.0 + mean_grad / 4.0);
+    if (r.area_px >= outline_min_px) {
+      const cv::Mat mask = labels(r.bbox) == i;
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, r.bbox.tl());
+      double best = -1.0;
+      for (const auto& ct : contours) {
+        const double ca = cv::contourArea(ct);
+        if (ca > best) {
+          best = ca;
+          cv::approxPolyDP(ct, r.outline, 1.0, true);
+        }
+      }
+    }
+  }
+  return regions;
+}
+
+Segmentation segment_baseline(const cv::Mat& bgr, const BaselineSegmentParams& params) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  cv::Mat filtered;
+  cv::pyrMeanShiftFiltering(bgr, filtered, params.spatial_radius_px, params.colour_radius,
+                            params.max_level);
+  const int tol = params.label_tolerance;
+  Segmentation seg;
+  seg.labels = label_connected(bgr.size(), [&](int y0, int x0, int y1, int x1) {
+    const cv::Vec3b a = filtered.at<cv::Vec3b>(y0, x0), b = filtered.at<cv::Vec3b>(y1, x1);
+    return std::abs(a[0] - b[0]) <= tol && std::abs(a[1] - b[1]) <= tol &&
+           std::abs(a[2] - b[2]) <= tol;
+  });
+  cv::Mat colour;
+  filtered.convertTo(colour, CV_32FC3);
+  merge_small_regions(seg.labels, colour, params.min_region_px);
+  seg.regions = describe_regions(bgr, seg.labels, params.outline_min_px);
+  return seg;
+}
+
+Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params) {
+  CV_Assert(bgr.type() == CV_8UC3);
+  const int ds = std::max(1, params.downscale);
+  const cv::Size small_size(std::max(1, (bgr.cols + ds / 2) / ds),
+                            std::max(1, (bgr.rows + ds / 2) / ds));
+  cv::Mat small_bgr;
+  if (ds > 1)
+    cv::resize(bgr, small_bgr, small_size, 0, 0, cv::INTER_AREA);
+  else
+    small_bgr = bgr;
+  const cv::Mat lab = lab_float(small_bgr);
+  const cv::Mat filtered = mean_shift_filter(lab, params.spatial_radius_px, params.colour_radius,
+                                             params.iterations, params.threads);
+  const float d2 = static_cast<float>(params.label_distance * params.label_distance);
+  cv::Mat small_labels = label_connected(small_size, [&](int y0, int x0, int y1, int x1) {
+    const cv::Vec3f d = filtered.at<cv::Vec3f>(y0, x0) - filtered.at<cv::Vec3f>(y1, x1);
+    return d.dot(d) <= d2;
+  });
+  merge_small_regions(small_labels, filtered, std::max(1, params.min_region_px / (ds * ds)));
+
+  Segmentation seg;
+  if (ds == 1) {
+    seg.labels = small_labels;
+  } else {
+    cv::resize(small_labels, seg.labels, bgr.size(), 0, 0, cv::INTER_NEAREST);
+    if (params.refine_boundaries) {
+      // Region colours at the reduced scale, then each full-resolution pixel of a boundary cell
+      // goes to whichever of the neighbouring cells' regions is closest in colour.
+      double max_id = 0.0;
+      cv::minMaxLoc(small_labels, nullptr, &max_id);
+      const int n = static_cast<int>(max_id) + 1;
+      std::vector<cv::Vec3d> sum(static_cast<std::size_t>(n), cv::Vec3d(0, 0, 0));
+      std::vector<int> cnt(static_cast<std::size_t>(n), 0);
+      for (int y = 0; y < small_size.height; ++y)
+        for (int x = 0; x < small_size.width; ++x) {
+          const auto id = static_cast<std::size_t>(small_labels.at<int>(y, x));
+          const cv::Vec3f c = lab.at<cv::Vec3f>(y, x);
+          sum[id] += cv::Vec3d(c[0], c[1], c[2]);
+          ++cnt[id];
+        }
+      std::vector<cv::Vec3f> mean(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const cv::Vec3d m = sum[k] / std::max(cnt[k], 1);
+        mean[k] =
+            cv::Vec3f(static_cast<float>(m[0]), static_cast<float>(m[1]), static_cast<float>(m[2]));
+      }
+      cv::Mat lab8;
+      cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
+      cv::Mat& full = seg.labels;
+      const int sw = small_size.width, sh = small_size.height;
+      const double fx = static_cast<double>(sw) / bgr.cols, fy = static_cast<double>(sh) / bgr.rows;
+      cv::parallel_for_(
+          cv::Range(0, bgr.rows),
+          [&](const cv::Range& rows) {
+            for (int y = rows.start; y < rows.end; ++y) {
+              const int sy = std::min(sh - 1, static_cast<int>(y * fy));
+              const cv::Vec3b* px = lab8.ptr<cv::Vec3b>(y);
+              int* out = full.ptr<int>(y);
+              for (int x = 0; x < bgr.cols; ++x) {
+                const int sx = std::min(sw - 1, static_cast<int>(x * fx));
+                const int own = small_labels.at<int>(sy, sx);
+                int cand[9];
+                int nc = 0;
+                for (int dy = -1; dy <= 1; ++dy) {
+                  const int yy = sy + dy;
+                  if (yy < 0 || yy >= sh) continue;
+                  for (int dx = -1; dx <= 1; ++dx) {
+                    const int xx = sx + dx;
+                    if (xx < 0 || xx >= sw) continue;
+                    const int l = small_labels.at<int>(yy, xx);
+                    if (std::find(cand, cand + nc, l) == cand + nc) cand[nc++] = l;
+                  }
+                }
+                if (nc <= 1) continue;
+                const cv::Vec3f c = lab_from_8u(px[x]);
+                int best = own;
+                cv::Vec3f d = c - mean[static_cast<std::size_t>(own)];
+                float best_d = d.dot(d);
+                for (int i = 0; i < nc; ++i) {
+                  d = c - mean[static_cast<std::size_t>(cand[i])];
+                  const float dd = d.dot(d);
+                  if (dd < best_d) {
+                    best_d = dd;
+                    best = cand[i];
+                  }
+                }
+                out[x] = best;
+              }
+            }
+          },
+          std::max(1, params.threads));
+      relabel_compact(seg.labels);
+    }
+  }
+  seg.regions = describe_regions(bgr, seg.labels, params.outline_min_px);
+  return seg;
+}
+
+double adjusted_rand_index(const cv::Mat& labels, const cv::Mat& reference, int stride,
+                           int ignore_label) {
+  CV_Assert(labels.type() == CV_32S && reference.type() == CV_32S &&
+            labels.size() == reference.size());
+  stride = std::max(1, stride);
+  std::unordered_map<std::uint64_t, std::int64_t> joint;
+  std::unordered_map<int, std::int64_t> rows, cols;
+  std::int64_t total = 0;
+  for (int y = 0; y < labels.rows; y += stride) {
+    const int* a = labels.ptr<int>(y);
+    const int* b = reference.ptr<int>(y);
+    for (int x = 0; x < labels.cols; x += stride) {
+      if (b[x] == ignore_label) continue;
+      const std::uint64_t key =
+          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a[x])) << 32) |
+          static_cast<std::uint32_t>(b[x]);
+      ++joint[key];
+      ++rows[a[x]];
+      ++cols[b[x]];
+      ++total;
+    }
+  }
+  auto c2 = [](std::int64_t v) {
+    return 0.5 * static_cast<double>(v) * static_cast<double>(v - 1);
+  };
+  double sum_ij = 0.0, sum_a = 0.0, sum_b = 0.0;
+  for (const auto& [k, v] : joint) sum_ij += c2(v);
+  for (const auto& [k, v] : rows) sum_a += c2(v);
+  for (const auto& [k, v] : cols) sum_b += c2(v);
+  const double all = c2(total);
+  if (all <= 0.0) return 1.0;
+  const double expected = sum_a * sum_b / all;
+  const double max_index = 0.5 * (sum_a + sum_b);
+  if (max_index - expected == 0.0) return 1.0;  // both partitions trivial and identical
+  return (sum_ij - expected) / (max_index - expected);
+}
+
+namespace {
+cv::Mat boundary_map(const cv::Mat& labels) {
+  cv::Mat b = cv::Mat::zeros(labels.size(), CV_8U);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const int* down = y + 1 < labels.rows ? labels.ptr<int>(y + 1) : nullptr;
+    std::uint8_t* o = b.ptr<std::uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if ((x + 1 < labels.cols && l[x + 1] != l[x]) || (down && down[x] != l[x])) o[x] = 255;
+    }
+  }
+  return b;
+}
+}  // namespace
+
+double boundary_recall(const cv::Mat& labels, const cv::Mat& reference, int tolerance_px) {
+  CV_Assert(labels.type() == CV_32S && reference.type() == CV_32S &&
+            labels.size() == reference.size());
+  const cv::Mat ref_b = boundary_map(reference);
+  const int n_ref = cv::countNonZero(ref_b);
+  if (n_ref == 0) return 1.0;
+  cv::Mat pred_b = boundary_map(labels);
+  if (tolerance_px > 0)
+    cv::dilate(pred_b, pred_b,
+               cv::getStructuringElement(cv::MORPH_RECT,
+                                         cv::Size(2 * tolerance_px + 1, 2 * tolerance_px + 1)));
+  return static_cast<double>(cv::countNonZero(ref_b & pred_b)) / n_ref;
+}
+
+}  // namespace ldv::vision

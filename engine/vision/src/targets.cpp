@@ -1,0 +1,168 @@
+#include "ldv/vision/targets.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+namespace ldv::vision {
+
+double box_iou(const cv::Rect& a, const cv::Rect& b) {
+  const double inter = (a & b).area();
+  const double uni = a.area() + b.area() - inter;
+  return uni > 0.0 ? inter / uni : 0.0;
+}
+
+std::vector<cv::Rect> foreground_blobs(const cv::Mat& foreground, int min_area_px,
+                                       int merge_gap_px) {
+  cv::Mat fg = foreground > 200;  // MOG2 marks shadows 127: not targets
+  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
+  cv::morphologyEx(fg, fg, cv::MORPH_OPEN, k3);
+  cv::morphologyEx(fg, fg, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
+  std::vector<cv::Rect> boxes;
+  std::vector<int> areas;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < std::max(4, min_area_px / 8)) continue;  // specks; small parts may still merge
+    boxes.emplace_back(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    areas.push_back(area);
+  }
+  // Merge boxes closer than the gap (a person whose shirt matches the wall splits in parts).
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t i = 0; i < boxes.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+        const cv::Rect grown(boxes[i].x - merge_gap_px, boxes[i].y - merge_gap_px,
+                             boxes[i].width + 2 * merge_gap_px, boxes[i].height + 2 * merge_gap_px);
+        if ((grown & boxes[j]).empty()) continue;
+        boxes[i] |= boxes[j];
+        areas[i] += areas[j];
+        boxes.erase(boxes.begin() + static_cast<std::ptrdiff_t>(j));
+        areas.erase(areas.begin() + static_cast<std::ptrdiff_t>(j));
+        merged = true;
+        break;
+      }
+    }
+  }
+  std::vector<cv::Rect> out;
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    if (areas[i] >= min_area_px) out.push_back(boxes[i]);
+  return out;
+}
+
+TargetDetector::TargetDetector(const TargetParams& params) : params_(params) {
+  reset();
+}
+
+TargetDetector::~TargetDetector() = default;
+
+void TargetDetector::reset() {
+  mog_ = cv::createBackgroundSubtractorMOG2(params_.history, params_.var_threshold, true);
+  if (params_.use_hog && !hog_) {
+    hog_ = std::make_unique<cv::HOGDescriptor>();
+    hog_->setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
+  }
+  tracks_.clear();
+  detections_.clear();
+  foreground_.release();
+  frames_ = 0;
+}
+
+std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
+  CV_Assert(frame_bgr.type() == CV_8UC3);
+  mog_->apply(frame_bgr, foreground_, params_.learning_rate);
+  ++frames_;
+  detections_.clear();
+  if (frames_ > params_.warmup_frames)
+    detections_ = foreground_blobs(foreground_, params_.min_area_px, params_.merge_gap_px);
+
+  // Greedy association: best IoU pairs first, against each track's predicted box.
+  std::vector<cv::Rect> predicted;
+  for (const Track& t : tracks_) {
+    cv::Rect p = t.box;
+    p.x += static_cast<int>(std::lround(t.velocity_px_per_frame.x));
+    p.y += static_cast<int>(std::lround(t.velocity_px_per_frame.y));
+    predicted.push_back(p);
+  }
+  struct Pair {
+    double iou;
+    std::size_t t, d;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t t = 0; t < tracks_.size(); ++t)
+    for (std::size_t d = 0; d < detections_.size(); ++d) {
+      const double iou = box_iou(predicted[t], detections_[d]);
+      if (iou >= params_.match_iou) pairs.push_back({iou, t, d});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
+  std::vector<bool> track_used(tracks_.size(), false), det_used(detections_.size(), false);
+  const double a = params_.box_smoothing;
+  for (const Pair& p : pairs) {
+    if (track_used[p.t] || det_used[p.d]) continue;
+    track_used[p.t] = det_used[p.d] = true;
+    Track& t = tracks_[p.t];
+    const cv::Rect& d = detections_[p.d];
+    const cv::Point2d old_c(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
+    auto mix = [a](double pred, double meas) {
+      return static_cast<int>(std::lround((1.0 - a) * pred + a * meas));
+    };
+    const cv::Rect& pr = predicted[p.t];
+    t.box =
+        cv::Rect(mix(pr.x, d.x), mix(pr.y, d.y), mix(pr.width, d.width), mix(pr.height, d.height));
+    const cv::Point2d new_c(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
+    t.velocity_px_per_frame = 0.5 * t.velocity_px_per_frame + 0.5 * (new_c - old_c);
+    ++t.hits;
+    t.missed_frames = 0;
+  }
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    if (track_used[i]) continue;
+    ++tracks_[i].missed_frames;
+    tracks_[i].box = predicted[i];
+  }
+  std::erase_if(tracks_, [&](const Track& t) { return t.missed_frames > params_.max_missed; });
+  for (std::size_t d = 0; d < detections_.size(); ++d) {
+    if (det_used[d]) continue;
+    Track t;
+    t.id = next_id_++;
+    t.box = detections_[d];
+    t.hits = 1;
+    tracks_.push_back(t);
+  }
+
+  const cv::Rect image_rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+  std::vector<Track> out;
+  for (Track& t : tracks_) {
+    t.box &= image_rect;
+    const double aspect = t.box.width > 0 ? static_cast<double>(t.box.height) / t.box.width : 0.0;
+    t.kind = aspect >= params_.person_min_aspect ? TargetKind::person
+             : aspect > 0.0 && aspect < 0.9      ? TargetKind::vehicle
+                                                 : TargetKind::other;
+    if (t.hits >= params_.confirm_hits) t.confirmed = true;
+    if (hog_ && t.kind == TargetKind::person && !t.hog_confirmed && t.missed_frames == 0) {
+      // HOG wants at least its 64x128 window: look at the box with a margin, upscaled if small.
+      const cv::Rect roi = cv::Rect(t.box.x - t.box.width / 2, t.box.y - t.box.height / 8,
+                                    2 * t.box.width, t.box.height + t.box.height / 4) &
+                           image_rect;
+      if (!roi.empty()) {
+        cv::Mat patch = frame_bgr(roi);
+        const double scale = std::max(1.0, 144.0 / roi.height);
+        if (scale > 1.0) cv::resize(patch, patch, cv::Size(), scale, scale, cv::INTER_LINEAR);
+        if (patch.cols >= 64 && patch.rows >= 128) {
+          std::vector<cv::Rect> found;
+          hog_->detectMultiScale(patch, found, 0.0, cv::Size(8, 8), cv::Size(0, 0), 1.1, 2.0);
+          t.hog_confirmed = !found.empty();
+        }
+      }
+    }
+    if (t.confirmed && frames_ > params_.warmup_frames) out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace ldv::vision
