@@ -37,6 +37,7 @@ include(cmake/LdvDependencies.cmake)
 # Every library folder is optional so that the tree builds while parts are being written.
 set(LDV_LIBRARY_DIRS
     engine/geometry
+    engine/log
     devices/core
     devices/sim
     devices/drivers

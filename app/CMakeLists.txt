@@ -2,7 +2,7 @@
 # file each, so adding one touches no shared list. Each executable links every layer library that
 # exists in this build.
 set(LDV_APP_LIBS)
-foreach(lib ldv_geometry ldv_devices ldv_sim ldv_drivers ldv_vision ldv_audio ldv_calib ldv_control)
+foreach(lib ldv_geometry ldv_log ldv_devices ldv_sim ldv_drivers ldv_vision ldv_audio ldv_calib ldv_control)
   if(TARGET ${lib})
     list(APPEND LDV_APP_LIBS ${lib})
   endif()

@@ -1,0 +1,90 @@
+#include "ldv/log/session_log.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+namespace ldv::log {
+
+SessionLog::~SessionLog() {
+  close();
+}
+
+std::string SessionLog::open(const std::filesystem::path& path) {
+  std::lock_guard lock(mutex_);
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) return "cannot open session log '" + path.string() + "': " + std::strerror(errno);
+  path_ = path;
+  return {};
+}
+
+bool SessionLog::is_open() const {
+  std::lock_guard lock(mutex_);
+  return fd_ >= 0;
+}
+
+void SessionLog::close() {
+  std::lock_guard lock(mutex_);
+  if (fd_ >= 0) {
+    ::fsync(fd_);
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+bool SessionLog::write(double device_time_s, const std::string& level, const std::string& event,
+                       const nlohmann::json& fields) {
+  nlohmann::json record = fields.is_object() ? fields : nlohmann::json{{"value", fields}};
+  record["t"] = device_time_s;
+  record["level"] = level;
+  record["event"] = event;
+  // Replace invalid UTF-8 rather than throwing: a log must not take the engine down.
+  std::string line = record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  line.push_back('\n');
+  std::lock_guard lock(mutex_);
+  if (fd_ < 0) return false;
+  const char* p = line.data();
+  std::size_t left = line.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  ++records_;
+  return true;
+}
+
+void SessionLog::sync() {
+  std::lock_guard lock(mutex_);
+  if (fd_ >= 0) ::fsync(fd_);
+}
+
+std::size_t SessionLog::records_written() const {
+  std::lock_guard lock(mutex_);
+  return records_;
+}
+
+JsonLines read_json_lines(const std::filesystem::path& path) {
+  JsonLines out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      out.records.push_back(nlohmann::json::parse(line));
+    } catch (const nlohmann::json::exception&) {
+      ++out.bad_lines;
+    }
+  }
+  return out;
+}
+
+}  // namespace ldv::log

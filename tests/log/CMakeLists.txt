@@ -1,0 +1,1 @@
+ldv_add_test_suite(ldv_log_tests LIBS ldv_log)
