@@ -30,6 +30,15 @@ std::vector<SurfaceCandidate> rank_surfaces(const Segmentation& seg,
         image_rect);
     reach_px = std::max(reach_px, params.max_distance_person_heights * p.height);
   }
+  // Pixels within reach of a person: distance to the nearest person box <= reach.
+  cv::Mat within_reach;
+  if (!people.empty()) {
+    cv::Mat not_person(seg.labels.size(), CV_8U, cv::Scalar(255));
+    for (const cv::Rect& p : people) not_person(p & image_rect).setTo(0);
+    cv::Mat d;
+    cv::distanceTransform(not_person, d, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    within_reach = d <= reach_px;
+  }
   const double log_span = std::log(100.0);
   for (const Region& r : seg.regions) {
     if (r.area_px < params.min_area_px) continue;
@@ -63,9 +72,16 @@ std::vector<SurfaceCandidate> rank_surfaces(const Segmentation& seg,
     }
     cv::Mat dist;
     cv::distanceTransform(mask, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    // With people, the aim point must lie within reach of one of them; the clearance is still
+    // measured to the region's own outline (and the keep-out zones).
+    cv::Mat reach_mask;
+    if (!people.empty()) {
+      reach_mask = cv::Mat::zeros(box.size(), CV_8U);
+      reach_mask(inner - box.tl()).setTo(255, within_reach(inner));
+    }
     double clearance = 0.0;
     cv::Point at;
-    cv::minMaxLoc(dist, nullptr, &clearance, nullptr, &at);
+    cv::minMaxLoc(dist, nullptr, &clearance, nullptr, &at, reach_mask);
     if (clearance < 1.0) continue;
 
     SurfaceCandidate c;
