@@ -92,6 +92,52 @@ TEST(Targets, TwoWalkersKeepTheirIds) {
   EXPECT_NE(ids_per_walker[0].begin()->first, ids_per_walker[1].begin()->first);
 }
 
+// Walks, stands still for 60 frames, walks on; returns the fraction of frames (after warm-up)
+// in which a reported track matches the walker at IoU 0.5, and the number of distinct ids.
+std::pair<double, std::size_t> pause_and_go(const TargetParams& params, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  const cv::Mat bg = testing::textured_background(kSize, rng, 15.0);
+  TargetDetector det(params);
+  const Walker w{{20, 60}, 3.0, {30, 30, 200}};
+  int matched = 0, frames = 0;
+  std::map<int, int> ids;
+  for (int f = 0; f < 120; ++f) {
+    const int pos = f < 30 ? f : (f < 90 ? 30 : f - 60);
+    cv::Mat img_f = bg.clone();
+    const cv::Rect truth = draw_walker(img_f, w, pos);
+    const auto tracks = det.update(testing::expose(img_f, rng, 2.0));
+    if (f < 20) continue;
+    ++frames;
+    for (const Track& t : tracks) {
+      if (box_iou(t.box, truth) >= 0.5) {
+        ++matched;
+        ++ids[t.id];
+        break;
+      }
+    }
+  }
+  return {static_cast<double>(matched) / frames, ids.size()};
+}
+
+TEST(Targets, PausedPersonStaysDetected) {
+  const auto [recall, ids] = pause_and_go({}, 54);
+  EXPECT_GT(recall, 0.95);
+  EXPECT_EQ(ids, 1u);
+}
+
+TEST(Targets, Mog2BackendLosesThePausedWalker) {
+  TargetParams p;
+  p.background = BackgroundKind::mog2;
+  const auto [mog_recall, mog_ids] = pause_and_go(p, 55);
+  const auto [sel_recall, sel_ids] = pause_and_go({}, 55);
+  // MOG2 learns the standing walker into the background within about a second, so it sees the
+  // walking parts only; the selective model keeps the whole pause.
+  EXPECT_GT(mog_recall, 0.2);
+  EXPECT_GT(sel_recall, mog_recall + 0.2);
+  std::printf("recall mog2 %.3f (%zu ids), selective %.3f (%zu ids)\n", mog_recall, mog_ids,
+              sel_recall, sel_ids);
+}
+
 TEST(Targets, StaticSceneHasNoTargets) {
   cv::RNG rng(52);
   const cv::Mat bg = testing::textured_background(kSize, rng, 15.0);

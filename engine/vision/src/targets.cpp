@@ -56,6 +56,92 @@ std::vector<cv::Rect> foreground_blobs(const cv::Mat& foreground, int min_area_p
   return out;
 }
 
+cv::Mat TargetDetector::selective_foreground(const cv::Mat& frame_bgr) {
+  cv::Mat frame_f;
+  frame_bgr.convertTo(frame_f, CV_32FC3);
+  if (background_.empty() || background_.size() != frame_bgr.size()) {
+    background_ = frame_f.clone();
+    return cv::Mat::zeros(frame_bgr.size(), CV_8U);
+  }
+  cv::Mat diff;
+  cv::absdiff(frame_f, background_, diff);
+  std::vector<cv::Mat> ch;
+  cv::split(diff, ch);
+  cv::Mat dmax = cv::max(cv::max(ch[0], ch[1]), ch[2]);
+  // Robust noise level of the largest-channel difference (most pixels are background).
+  std::vector<float> sample;
+  sample.reserve(dmax.total() / 16 + 1);
+  for (int y = 0; y < dmax.rows; y += 4) {
+    const float* row = dmax.ptr<float>(y);
+    for (int x = 0; x < dmax.cols; x += 4) sample.push_back(row[x]);
+  }
+  auto mid = sample.begin() + static_cast<std::ptrdiff_t>(sample.size() / 2);
+  std::nth_element(sample.begin(), mid, sample.end());
+  // The median of the largest of three |N(0, s)| is about 1.3 s.
+  const double sigma = *mid / 1.3;
+  const double threshold = std::max(params_.fg_min_dn, params_.fg_sigma * sigma);
+  cv::Mat fg = dmax > threshold;
+
+  // Learn everywhere during warm-up; afterwards confirmed tracks are protected.
+  const double rate = frames_ < params_.warmup_frames ? 1.0 / (frames_ + 2.0) : params_.bg_rate;
+  cv::Mat protect = cv::Mat::zeros(frame_bgr.size(), CV_8U);
+  const cv::Rect image_rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+  if (frames_ >= params_.warmup_frames) {
+    for (const Track& t : tracks_) {
+      if (!t.confirmed || t.missed_frames > 2) continue;
+      const int m = 4;
+      protect(cv::Rect(t.box.x - m, t.box.y - m, t.box.width + 2 * m, t.box.height + 2 * m) &
+              image_rect)
+          .setTo(255);
+    }
+  }
+  cv::Mat updated;
+  cv::addWeighted(background_, 1.0 - rate, frame_f, rate, 0.0, updated);
+  if (cv::countNonZero(protect) > 0) {
+    cv::Mat slow;
+    cv::addWeighted(background_, 1.0 - params_.bg_rate_tracked, frame_f, params_.bg_rate_tracked,
+                    0.0, slow);
+    slow.copyTo(updated, protect);
+  }
+  background_ = updated;
+  return fg;
+}
+
+void TargetDetector::drop_ghosts(const cv::Mat& frame_bgr) {
+  // A ghost (where something stood while the background was learnt) has its outline in the
+  // background model, not in the frame; a real target has it in the frame.
+  cv::Mat grey_now, grey_bg, bg8;
+  cv::cvtColor(frame_bgr, grey_now, cv::COLOR_BGR2GRAY);
+  background_.convertTo(bg8, CV_8UC3);
+  cv::cvtColor(bg8, grey_bg, cv::COLOR_BGR2GRAY);
+  const cv::Mat fg = foreground_ > 200;
+  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  std::vector<cv::Rect> kept;
+  for (const cv::Rect& box : detections_) {
+    const cv::Rect roi = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                         cv::Rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+    cv::Mat m = fg(roi), eroded;
+    cv::erode(m, eroded, k3);
+    const cv::Mat outline = m & ~eroded;
+    auto edge = [&](const cv::Mat& grey) {
+      cv::Mat gx, gy, mag;
+      cv::Sobel(grey(roi), gx, CV_32F, 1, 0);
+      cv::Sobel(grey(roi), gy, CV_32F, 0, 1);
+      cv::magnitude(gx, gy, mag);
+      return cv::mean(mag, outline)[0];
+    };
+    const double now = edge(grey_now), before = edge(grey_bg);
+    if (before > params_.ghost_edge_ratio * now) {
+      cv::Mat f;
+      frame_bgr(roi).convertTo(f, CV_32FC3);
+      f.copyTo(background_(roi), m);  // forget the ghost at once
+      continue;
+    }
+    kept.push_back(box);
+  }
+  detections_ = std::move(kept);
+}
+
 TargetDetector::TargetDetector(const TargetParams& params) : params_(params) {
   reset();
 }
@@ -64,6 +150,7 @@ TargetDetector::~TargetDetector() = default;
 
 void TargetDetector::reset() {
   mog_ = cv::createBackgroundSubtractorMOG2(params_.history, params_.var_threshold, true);
+  background_.release();
   if (params_.use_hog && !hog_) {
     hog_ = std::make_unique<cv::HOGDescriptor>();
     hog_->setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
@@ -76,11 +163,16 @@ void TargetDetector::reset() {
 
 std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
   CV_Assert(frame_bgr.type() == CV_8UC3);
-  mog_->apply(frame_bgr, foreground_, params_.learning_rate);
+  if (params_.background == BackgroundKind::mog2)
+    mog_->apply(frame_bgr, foreground_, params_.learning_rate);
+  else
+    foreground_ = selective_foreground(frame_bgr);
   ++frames_;
   detections_.clear();
   if (frames_ > params_.warmup_frames)
     detections_ = foreground_blobs(foreground_, params_.min_area_px, params_.merge_gap_px);
+  if (params_.background == BackgroundKind::selective && !detections_.empty())
+    drop_ghosts(frame_bgr);
 
   // Greedy association: best IoU pairs first, against each track's predicted box.
   std::vector<cv::Rect> predicted;
@@ -117,6 +209,7 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
         cv::Rect(mix(pr.x, d.x), mix(pr.y, d.y), mix(pr.width, d.width), mix(pr.height, d.height));
     const cv::Point2d new_c(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
     t.velocity_px_per_frame = 0.5 * t.velocity_px_per_frame + 0.5 * (new_c - old_c);
+    t.max_displacement_px = std::max(t.max_displacement_px, cv::norm(new_c - t.birth_centre));
     ++t.hits;
     t.missed_frames = 0;
   }
@@ -131,6 +224,7 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     Track t;
     t.id = next_id_++;
     t.box = detections_[d];
+    t.birth_centre = cv::Point2d(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
     t.hits = 1;
     tracks_.push_back(t);
   }
@@ -143,7 +237,8 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     t.kind = aspect >= params_.person_min_aspect ? TargetKind::person
              : aspect > 0.0 && aspect < 0.9      ? TargetKind::vehicle
                                                  : TargetKind::other;
-    if (t.hits >= params_.confirm_hits) t.confirmed = true;
+    if (t.hits >= params_.confirm_hits && t.max_displacement_px >= params_.confirm_motion_px)
+      t.confirmed = true;
     if (hog_ && t.kind == TargetKind::person && !t.hog_confirmed && t.missed_frames == 0) {
       // HOG wants at least its 64x128 window: look at the box with a margin, upscaled if small.
       const cv::Rect roi = cv::Rect(t.box.x - t.box.width / 2, t.box.y - t.box.height / 8,

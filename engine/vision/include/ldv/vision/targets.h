@@ -1,6 +1,6 @@
 #pragma once
 // Moving-target detection in the PTZ feed while the camera is still (paper Section V.A: "once a
-// human target is found"): background subtraction (OpenCV MOG2, shadows suppressed), blob
+// human target is found"): background subtraction (selective running mean, or OpenCV MOG2), blob
 // filtering, an optional HOG people detector to confirm person blobs, and tracks with stable ids
 // (greedy IoU association with a constant-velocity prediction).
 //
@@ -28,18 +28,35 @@ struct Track {
   int missed_frames = 0;   // consecutive frames without one
   bool confirmed = false;  // hit often enough to be reported
   bool hog_confirmed = false;
+  cv::Point2d birth_centre{0.0, 0.0};
+  double max_displacement_px = 0.0;  // farthest the centre has been from where it was born
 };
 
+// Background model. selective (default): a running mean that is NOT updated inside confirmed
+// tracks, so a person who stops keeps being detected, while everything else - including the
+// ghost a person leaves where they stood at start-up - is learnt at the normal rate. mog2:
+// OpenCV's mixture of Gaussians with shadow suppression (learns a person standing for about
+// a second into the background).
+enum class BackgroundKind { selective, mog2 };
+
 struct TargetParams {
-  int history = 300;               // MOG2 history (frames)
-  double var_threshold = 25.0;     // MOG2 squared Mahalanobis threshold
-  double learning_rate = -1.0;     // MOG2 rate; -1 = automatic from history
+  BackgroundKind background = BackgroundKind::selective;
+  double bg_rate = 0.02;           // selective: per-frame update rate outside confirmed tracks
+  double bg_rate_tracked = 5e-4;   // ... and inside them (so a stale track fades eventually)
+  double fg_sigma = 5.0;           // selective: foreground above this x the robust noise sigma
+  double fg_min_dn = 10.0;         // ... and at least this many grey levels (largest channel)
+  double ghost_edge_ratio = 1.2;   // selective: a blob whose outline is this much sharper in the
+                                   // background model than in the frame is a ghost
+  int history = 300;               // mog2 history (frames)
+  double var_threshold = 25.0;     // mog2 squared Mahalanobis threshold
+  double learning_rate = -1.0;     // mog2 rate; -1 = automatic from history
   int warmup_frames = 5;           // frames learnt before anything is reported
   int min_area_px = 150;           // foreground blobs smaller than this are noise (or the laser)
   int merge_gap_px = 6;            // blobs this close are one target (split by similar colours)
   double person_min_aspect = 1.3;  // height / width at or above this is a person
   double match_iou = 0.15;         // association threshold against the predicted box
   int confirm_hits = 2;            // hits before a track is reported
+  double confirm_motion_px = 3.0;  // ... and moved this far since birth (ghosts never move)
   int max_missed = 8;              // frames a track survives without detections
   double box_smoothing = 0.5;      // weight of the new detection in the box update
   bool use_hog = false;            // run cv::HOGDescriptor's people detector on person blobs
@@ -62,7 +79,11 @@ class TargetDetector {
 
  private:
   TargetParams params_;
+  cv::Mat selective_foreground(const cv::Mat& frame_bgr);
+  void drop_ghosts(const cv::Mat& frame_bgr);
+
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
+  cv::Mat background_;  // selective model, CV_32FC3
   std::unique_ptr<cv::HOGDescriptor> hog_;
   std::vector<Track> tracks_;
   std::vector<cv::Rect> detections_;
