@@ -1,7 +1,9 @@
 #include "ldv/vision/segmentation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
@@ -322,8 +324,19 @@ Segmentation segment_baseline(const cv::Mat& bgr, const BaselineSegmentParams& p
   return seg;
 }
 
-Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params) {
+Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params,
+                          SegmentTimings* timings) {
   CV_Assert(bgr.type() == CV_8UC3);
+  using clock = std::chrono::steady_clock;
+  auto t_prev = clock::now();
+  auto lap = [&](double* slot) {
+    const auto now = clock::now();
+    if (timings) *slot = std::chrono::duration<double, std::milli>(now - t_prev).count();
+    t_prev = now;
+  };
+  SegmentTimings dummy;
+  SegmentTimings& tm = timings ? *timings : dummy;
+
   const int ds = std::max(1, params.downscale);
   const cv::Size small_size(std::max(1, (bgr.cols + ds / 2) / ds),
                             std::max(1, (bgr.rows + ds / 2) / ds));
@@ -333,14 +346,17 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params) {
   else
     small_bgr = bgr;
   const cv::Mat lab = lab_float(small_bgr);
+  lap(&tm.reduce_ms);
   const cv::Mat filtered = mean_shift_filter(lab, params.spatial_radius_px, params.colour_radius,
                                              params.iterations, params.threads);
+  lap(&tm.mean_shift_ms);
   const float d2 = static_cast<float>(params.label_distance * params.label_distance);
   cv::Mat small_labels = label_connected(small_size, [&](int y0, int x0, int y1, int x1) {
     const cv::Vec3f d = filtered.at<cv::Vec3f>(y0, x0) - filtered.at<cv::Vec3f>(y1, x1);
     return d.dot(d) <= d2;
   });
   merge_small_regions(small_labels, filtered, std::max(1, params.min_region_px / (ds * ds)));
+  lap(&tm.label_ms);
 
   Segmentation seg;
   if (ds == 1) {
@@ -348,20 +364,23 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params) {
   } else {
     cv::resize(small_labels, seg.labels, bgr.size(), 0, 0, cv::INTER_NEAREST);
     if (params.refine_boundaries) {
-      // Region colours at the reduced scale, then each full-resolution pixel of a boundary cell
-      // goes to whichever of the neighbouring cells' regions is closest in colour.
+      // Region colours at the reduced scale; then every full-resolution pixel of a cell next to
+      // another region goes to whichever neighbouring region is closest in colour. Interior
+      // cells (most of the image) are left as they are.
       double max_id = 0.0;
       cv::minMaxLoc(small_labels, nullptr, &max_id);
       const int n = static_cast<int>(max_id) + 1;
       std::vector<cv::Vec3d> sum(static_cast<std::size_t>(n), cv::Vec3d(0, 0, 0));
       std::vector<int> cnt(static_cast<std::size_t>(n), 0);
-      for (int y = 0; y < small_size.height; ++y)
+      for (int y = 0; y < small_size.height; ++y) {
+        const int* l = small_labels.ptr<int>(y);
+        const cv::Vec3f* c = lab.ptr<cv::Vec3f>(y);
         for (int x = 0; x < small_size.width; ++x) {
-          const auto id = static_cast<std::size_t>(small_labels.at<int>(y, x));
-          const cv::Vec3f c = lab.at<cv::Vec3f>(y, x);
-          sum[id] += cv::Vec3d(c[0], c[1], c[2]);
+          const auto id = static_cast<std::size_t>(l[x]);
+          sum[id] += cv::Vec3d(c[x][0], c[x][1], c[x][2]);
           ++cnt[id];
         }
+      }
       std::vector<cv::Vec3f> mean(static_cast<std::size_t>(n));
       for (int i = 0; i < n; ++i) {
         const auto k = static_cast<std::size_t>(i);
@@ -369,47 +388,64 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params) {
         mean[k] =
             cv::Vec3f(static_cast<float>(m[0]), static_cast<float>(m[1]), static_cast<float>(m[2]));
       }
-      cv::Mat lab8;
-      cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
-      cv::Mat& full = seg.labels;
       const int sw = small_size.width, sh = small_size.height;
-      const double fx = static_cast<double>(sw) / bgr.cols, fy = static_cast<double>(sh) / bgr.rows;
+      // Boundary cells and their candidate regions.
+      struct Cell {
+        int sx, sy, n;
+        int cand[9];
+      };
+      std::vector<Cell> cells;
+      for (int sy = 0; sy < sh; ++sy) {
+        for (int sx = 0; sx < sw; ++sx) {
+          Cell c{sx, sy, 0, {}};
+          for (int dy = -1; dy <= 1; ++dy) {
+            const int yy = sy + dy;
+            if (yy < 0 || yy >= sh) continue;
+            const int* row = small_labels.ptr<int>(yy);
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int xx = sx + dx;
+              if (xx < 0 || xx >= sw) continue;
+              const int l = row[xx];
+              if (std::find(c.cand, c.cand + c.n, l) == c.cand + c.n) c.cand[c.n++] = l;
+            }
+          }
+          if (c.n > 1) cells.push_back(c);
+        }
+      }
+      cv::Mat& full = seg.labels;
+      const double fx = static_cast<double>(bgr.cols) / sw, fy = static_cast<double>(bgr.rows) / sh;
       cv::parallel_for_(
-          cv::Range(0, bgr.rows),
-          [&](const cv::Range& rows) {
-            for (int y = rows.start; y < rows.end; ++y) {
-              const int sy = std::min(sh - 1, static_cast<int>(y * fy));
-              const cv::Vec3b* px = lab8.ptr<cv::Vec3b>(y);
-              int* out = full.ptr<int>(y);
-              for (int x = 0; x < bgr.cols; ++x) {
-                const int sx = std::min(sw - 1, static_cast<int>(x * fx));
-                const int own = small_labels.at<int>(sy, sx);
-                int cand[9];
-                int nc = 0;
-                for (int dy = -1; dy <= 1; ++dy) {
-                  const int yy = sy + dy;
-                  if (yy < 0 || yy >= sh) continue;
-                  for (int dx = -1; dx <= 1; ++dx) {
-                    const int xx = sx + dx;
-                    if (xx < 0 || xx >= sw) continue;
-                    const int l = small_labels.at<int>(yy, xx);
-                    if (std::find(cand, cand + nc, l) == cand + nc) cand[nc++] = l;
+          cv::Range(0, static_cast<int>(cells.size())),
+          [&](const cv::Range& range) {
+            cv::Mat lab8;
+            for (int i = range.start; i < range.end; ++i) {
+              const Cell& c = cells[static_cast<std::size_t>(i)];
+              // Pixels that INTER_NEAREST mapped to this cell.
+              const int x0 = static_cast<int>(std::ceil(c.sx * fx - 1e-9));
+              const int x1 =
+                  std::min(bgr.cols, static_cast<int>(std::ceil((c.sx + 1) * fx - 1e-9)));
+              const int y0 = static_cast<int>(std::ceil(c.sy * fy - 1e-9));
+              const int y1 =
+                  std::min(bgr.rows, static_cast<int>(std::ceil((c.sy + 1) * fy - 1e-9)));
+              if (x1 <= x0 || y1 <= y0) continue;
+              cv::cvtColor(bgr(cv::Rect(x0, y0, x1 - x0, y1 - y0)), lab8, cv::COLOR_BGR2Lab);
+              for (int y = y0; y < y1; ++y) {
+                const cv::Vec3b* px = lab8.ptr<cv::Vec3b>(y - y0);
+                int* out = full.ptr<int>(y);
+                for (int x = x0; x < x1; ++x) {
+                  const cv::Vec3f col = lab_from_8u(px[x - x0]);
+                  int best = out[x];
+                  float best_d = std::numeric_limits<float>::max();
+                  for (int k = 0; k < c.n; ++k) {
+                    const cv::Vec3f d = col - mean[static_cast<std::size_t>(c.cand[k])];
+                    const float dd = d.dot(d);
+                    if (dd < best_d) {
+                      best_d = dd;
+                      best = c.cand[k];
+                    }
                   }
+                  out[x] = best;
                 }
-                if (nc <= 1) continue;
-                const cv::Vec3f c = lab_from_8u(px[x]);
-                int best = own;
-                cv::Vec3f d = c - mean[static_cast<std::size_t>(own)];
-                float best_d = d.dot(d);
-                for (int i = 0; i < nc; ++i) {
-                  d = c - mean[static_cast<std::size_t>(cand[i])];
-                  const float dd = d.dot(d);
-                  if (dd < best_d) {
-                    best_d = dd;
-                    best = cand[i];
-                  }
-                }
-                out[x] = best;
               }
             }
           },
@@ -417,7 +453,9 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params) {
       relabel_compact(seg.labels);
     }
   }
+  lap(&tm.refine_ms);
   seg.regions = describe_regions(bgr, seg.labels, params.outline_min_px);
+  lap(&tm.describe_ms);
   return seg;
 }
 

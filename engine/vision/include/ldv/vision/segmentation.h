@@ -58,7 +58,17 @@ struct FastSegmentParams {
 };
 
 Segmentation segment_baseline(const cv::Mat& bgr, const BaselineSegmentParams& params = {});
-Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params = {});
+// Where segment_fast spends its time (wall-clock milliseconds), for the benchmark.
+struct SegmentTimings {
+  double reduce_ms = 0.0;      // resize + Lab
+  double mean_shift_ms = 0.0;  // the filter
+  double label_ms = 0.0;       // labelling + small-region merge
+  double refine_ms = 0.0;      // upsampling + boundary refinement
+  double describe_ms = 0.0;    // region statistics and outlines
+};
+
+Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params = {},
+                          SegmentTimings* timings = nullptr);
 
 // Region statistics for a label image (ids 0..n-1, as produced by relabel_compact).
 std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels, int outline_min_px);
