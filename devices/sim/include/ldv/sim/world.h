@@ -151,8 +151,11 @@ class World {
   // Bumps whenever something static changed (board moved): renderers drop caches.
   std::uint64_t static_version() const;
 
- private:
+  // Acceleration data for ldv_sim's own renderer (defined in src/, opaque elsewhere).
   struct Impl;
+  const Impl& internals() const { return *impl_; }
+
+ private:
   Scene scene_;
   std::uint64_t seed_;
   geom::RigExtrinsics rig_;
