@@ -1,0 +1,7 @@
+if(TARGET ldv_control)
+  set(LDV_CONTROL_TEST_LIBS ldv_control)
+  if(TARGET ldv_sim)
+    list(APPEND LDV_CONTROL_TEST_LIBS ldv_sim)
+  endif()
+  ldv_add_test_suite(ldv_control_tests LIBS ${LDV_CONTROL_TEST_LIBS})
+endif()
