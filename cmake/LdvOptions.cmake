@@ -10,6 +10,12 @@ if(LDV_ASAN)
                                                -fno-sanitize-recover=undefined)
   target_link_options(ldv_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(LDV_FUZZ)
+  # Coverage for libFuzzer in every project library; the fuzz executables add -fsanitize=fuzzer.
+  target_compile_options(ldv_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                               -fno-omit-frame-pointer)
+  target_link_options(ldv_options INTERFACE -fsanitize=address,undefined)
+endif()
 if(LDV_TSAN)
   target_compile_options(ldv_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(ldv_options INTERFACE -fsanitize=thread)

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 namespace ldv::log {
 
@@ -73,8 +74,15 @@ std::size_t SessionLog::records_written() const {
 }
 
 JsonLines read_json_lines(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_json_lines(text.str());
+}
+
+JsonLines parse_json_lines(const std::string& text) {
   JsonLines out;
-  std::ifstream in(path);
+  std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty()) continue;

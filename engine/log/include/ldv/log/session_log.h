@@ -45,5 +45,6 @@ struct JsonLines {
   std::size_t bad_lines = 0;
 };
 JsonLines read_json_lines(const std::filesystem::path& path);
+JsonLines parse_json_lines(const std::string& text);
 
 }  // namespace ldv::log
