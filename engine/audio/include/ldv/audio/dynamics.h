@@ -13,7 +13,7 @@ namespace ldv::audio {
 struct AgcConfig {
   double target_dbfs = -23.0;     // RMS level of active speech
   double initial_gain_db = 80.0;  // before any speech was seen (input in m/s)
-  double min_gain_db = 0.0;
+  double min_gain_db = -40.0;
   double max_gain_db = 140.0;
   double speech_margin_db = 10.0;  // active when level > noise floor + margin
   double rise_db_per_s = 6.0;      // slow gain increase
