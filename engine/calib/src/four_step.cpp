@@ -1,6 +1,7 @@
 // The paper's extrinsic calibration (Section III.B): R_U0 and the mirror normal taken as designed
 // (the paper's R_U0 = I after adjusting the mirror), the lens-to-mirror distance pre-measured, then
-// eq. 8 solved in four linear sub-steps. For each spot i with P_i = R_C0 Rcam_i P_Ci + T_C:
+// eq. 8 solved in four linear sub-steps (step 2: T_Cx T_Cz T_Ux; step 3: T_Cy T_Uy; step 4: R_C0).
+// For each spot i with P_i = R_C0 Rcam_i P_Ci + T_C:
 //   P_i = 2 d_i n_i + D_i r_i,   d_i = c_i + g_i . T_U
 // (n_i, r_i known from the design mirror; d_U eliminated with the lens-to-mirror distance). D_i is
 // eliminated by projecting each equation onto the plane normal to r_i, leaving two linear rows per
@@ -100,8 +101,9 @@ BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
   Eigen::MatrixXd a;
   Eigen::VectorXd b;
   build(rows, r_c0, &a, &b);
-  // Step 2: T_Cx, T_Cz, T_Ux, T_Uz.
-  solve_columns(a, b, {0, 2, 3, 5}, &x);
+  // Step 2: T_Cx, T_Cz, T_Ux as the paper does (T_Uz stays as designed: with d_U eliminated by
+  // the pre-measured lens-to-mirror distance it is nearly unobservable here).
+  solve_columns(a, b, {0, 2, 3}, &x);
   // Step 3: T_Cy, T_Uy with the others fixed.
   solve_columns(a, b, {1, 4}, &x);
   // Step 4: refine R_C0 with the translations fixed (small rotation about L's axes, linearised;

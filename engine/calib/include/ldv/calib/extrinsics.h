@@ -3,7 +3,7 @@
 // whose pose the camera measured, recover R_C0, T_C, R_U0, T_U, the mirror normal n_U and offset
 // d_U. Two solvers on the same observations:
 //   four_step_baseline  the paper's method: R_U0 and n_U taken from the design (the paper's
-//                       R_U0 = I), then four linear sub-steps (T_Cx T_Cz T_Ux T_Uz; T_Cy T_Uy;
+//                       R_U0 = I), then four linear sub-steps (T_Cx T_Cz T_Ux; T_Cy T_Uy;
 //                       R_C0). Also the initializer of
 //   solve_joint         all 15 degrees of freedom at once with Ceres (rotations as quaternions on
 //                       a manifold, n_U on the sphere, Huber loss on pixel residuals), with
