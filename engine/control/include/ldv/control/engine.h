@@ -1,0 +1,109 @@
+#pragma once
+// The engine thread: typed commands in (a mutex-protected queue), immutable snapshots out
+// (std::atomic<std::shared_ptr<const Snapshot>>). Each command runs as a synchronous algorithm on
+// the engine thread with its own stop token, so CancelCurrent (or the engine's destruction) stops
+// a running pointing or focus promptly. Every PTU move goes through the safety interlock.
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stop_token>
+#include <thread>
+
+#include "ldv/control/commands.h"
+#include "ldv/control/focus.h"
+#include "ldv/control/interlock.h"
+#include "ldv/control/pointing.h"
+#include "ldv/control/snapshot.h"
+#include "ldv/devices/device_set.h"
+#include "ldv/geometry/rig_calibration.h"
+
+namespace ldv::control {
+
+enum class PointingMethod { paper, model };
+
+struct EngineOptions {
+  FocusStrategy focus = FocusStrategy::fast;
+  PointingMethod pointing = PointingMethod::model;
+  double tick_period_s = 1.0 / 15.0;  // device time between snapshots when idle
+  double ptu_speed_rad_s = 0.5;
+  double scene_near_m = 2.0, scene_far_m = 200.0;
+  InterlockOptions interlock;
+  std::size_t max_log_lines = 200;
+};
+
+// The PointingPlant of the real (or simulated) devices: PTU moves through the interlock, the spot
+// found by laser on/off differencing along the epipolar segment (ldv_vision).
+class DevicePlant final : public PointingPlant {
+ public:
+  DevicePlant(const DeviceSet& devices, const SafetyInterlock& interlock, double ptu_speed_rad_s);
+  Status move_ptu(geom::PanTilt target, std::stop_token stop) override;
+  Result<geom::PanTilt> ptu_position() override;
+  geom::PanTilt ptu_resolution() const override { return resolution_; }
+  Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
+                                    std::stop_token stop) override;
+  // The last laser-on frame the detector looked at.
+  const cv::Mat& last_frame() const { return last_on_; }
+
+ private:
+  DeviceSet devices_;
+  const SafetyInterlock& interlock_;
+  double speed_;
+  geom::PanTilt resolution_;
+  cv::Mat last_on_;
+};
+
+class Engine {
+ public:
+  Engine(DeviceSet devices, geom::RigCalibration calibration, EngineOptions options = {});
+  ~Engine();  // stops the thread (cancelling the running command) and joins
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  void start();
+  void stop();
+  // Thread-safe. CancelCurrent also stops the running command at once.
+  void push(Command command);
+  // The latest published snapshot (never null after construction).
+  SnapshotPtr snapshot() const { return snapshot_.load(); }
+  const SafetyInterlock& interlock() const { return interlock_; }
+
+  // Runs one command synchronously on the caller's thread (tests, headless tools). Not while the
+  // thread runs.
+  void execute(const Command& command, std::stop_token stop = {});
+  // Refreshes device states and publishes a snapshot (the thread does this every tick).
+  void publish(bool grab_frame = true);
+
+ private:
+  void run(std::stop_token stop);
+  void log(const std::string& level, const std::string& text);
+  CameraPose camera_pose();
+  void do_pick(const PickSurface& pick, std::stop_token stop);
+  void do_focus(FocusStrategy strategy, std::stop_token stop);
+  void do_move_ptu(geom::PanTilt target, std::stop_token stop);
+  void do_seed(const SeedLaserSpot& seed, std::stop_token stop);
+
+  DeviceSet devices_;
+  geom::RigCalibration calib_;
+  EngineOptions o_;
+  SafetyInterlock interlock_;
+  DevicePlant plant_;
+  FocusMemory focus_memory_;
+
+  // Engine-thread state, copied into each snapshot.
+  Snapshot state_;
+  std::optional<geom::Triangulation> last_spot_;
+  std::uint64_t tick_ = 0;
+
+  std::mutex queue_mutex_;
+  std::condition_variable_any queue_cv_;
+  std::deque<Command> queue_;
+  std::mutex action_mutex_;
+  std::stop_source action_stop_;
+  std::atomic<std::shared_ptr<const Snapshot>> snapshot_;
+  std::jthread thread_;
+};
+
+}  // namespace ldv::control

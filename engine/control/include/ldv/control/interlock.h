@@ -1,0 +1,75 @@
+#pragma once
+// The laser-safety interlock: the engine refuses any PTU command whose beam would cross a
+// person's region or an operator's no-go zone, at the destination or anywhere along the slew.
+//
+// Zones are image rectangles together with the camera pose (and intrinsics) they were drawn or
+// detected in, so they stay valid when the camera turns. For a PTU pose the beam is the ray
+// O'_L + t r; it is sampled from beam_near_m to beam_far_m (uniform in 1/t, like its image) and
+// projected into each zone's camera; a zone is crossed when that polyline meets the rectangle
+// inflated by margin_px. A person can only be hit by beam points in front of what is behind them,
+// so a person zone may carry far_m (the background's range along the camera ray plus a margin);
+// without it the whole beam is tested, which is the conservative choice.
+// The slew is the straight line in PTU angles (move_ptu_safely sets the axis speeds in
+// proportion so the device follows it), sampled finely enough that the beam's image moves less
+// than margin_px between samples.
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "ldv/control/commands.h"
+#include "ldv/control/pointing.h"
+#include "ldv/devices/pan_tilt_unit.h"
+#include "ldv/devices/status.h"
+#include "ldv/geometry/rig.h"
+
+namespace ldv::control {
+
+struct KeepOutZone {
+  PixelRect rect_px;  // in the image of `camera`
+  CameraPose camera;  // pose and intrinsics when the zone was drawn or detected
+  double far_m = std::numeric_limits<double>::infinity();  // range along the camera ray
+  std::string label;                                       // "person 2", "no-go 1"
+};
+
+struct InterlockOptions {
+  double margin_px = 6.0;
+  double beam_near_m = 0.5;
+  double beam_far_m = 300.0;
+  int beam_samples = 64;
+  int max_slew_samples = 4000;
+};
+
+class SafetyInterlock {
+ public:
+  explicit SafetyInterlock(geom::RigExtrinsics rig, InterlockOptions options = {});
+
+  void add_no_go(KeepOutZone zone);
+  void clear_no_go();
+  // Replaces the person zones (the tracker's latest boxes).
+  void set_persons(std::vector<KeepOutZone> persons);
+  std::vector<KeepOutZone> no_go_zones() const;
+  std::vector<KeepOutZone> person_zones() const;
+
+  // ok, or out_of_range naming the zone the beam would cross.
+  Status check_pose(geom::PanTilt ptu) const;
+  Status check_slew(geom::PanTilt from, geom::PanTilt to) const;
+
+ private:
+  std::optional<std::string> crossed(geom::PanTilt ptu) const;
+  double max_focal_px() const;
+
+  geom::RigExtrinsics rig_;
+  InterlockOptions o_;
+  mutable std::mutex mutex_;
+  std::vector<KeepOutZone> no_go_, persons_;
+};
+
+// Checks the slew from the PTU's current position, sets the axis speeds in proportion (straight
+// path in angle space), moves and waits for the end of the motion. Nothing moves when refused.
+Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
+                       double speed_rad_s, std::stop_token stop = {});
+
+}  // namespace ldv::control

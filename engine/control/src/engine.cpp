@@ -1,0 +1,333 @@
+#include "ldv/control/engine.h"
+
+#include <cmath>
+
+#if __has_include("ldv/vision/spot.h")
+#include "ldv/vision/spot.h"
+#define LDV_CONTROL_HAS_VISION 1
+#endif
+
+namespace ldv::control {
+
+// ---------------------------------------------------------------------------------------------
+DevicePlant::DevicePlant(const DeviceSet& devices, const SafetyInterlock& interlock,
+                         double ptu_speed_rad_s)
+    : devices_(devices), interlock_(interlock), speed_(ptu_speed_rad_s) {
+  if (devices_.ptu) {
+    if (auto lim = devices_.ptu->limits(); lim)
+      resolution_ = {lim->pan_resolution_rad, lim->tilt_resolution_rad};
+  }
+}
+
+Status DevicePlant::move_ptu(geom::PanTilt target, std::stop_token stop) {
+  if (!devices_.ptu) return {StatusCode::disconnected, "no PTU"};
+  return move_ptu_safely(*devices_.ptu, interlock_, target, speed_, stop);
+}
+
+Result<geom::PanTilt> DevicePlant::ptu_position() {
+  if (!devices_.ptu) return Status(StatusCode::disconnected, "no PTU");
+  return devices_.ptu->position();
+}
+
+Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& search,
+                                               std::stop_token stop) {
+#ifdef LDV_CONTROL_HAS_VISION
+  if (!devices_.camera || !devices_.ldv) return Status(StatusCode::disconnected, "no camera/LDV");
+  if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
+  // Laser off, one frame; laser on, one frame; the difference leaves only the spot.
+  if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+  auto off = devices_.camera->grab();
+  if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
+  if (!off) return off.status();
+  auto on = devices_.camera->grab();
+  if (!on) return on.status();
+  last_on_ = on->image_bgr;
+  vision::SpotSearchRegion region;
+  region.epipolar = search.pixels;
+  region.epipolar_half_width_px = 6.0;
+  auto det = vision::detect_spot_difference(on->image_bgr, off->image_bgr, region);
+  if (!det) {
+    // Calibration error can put the spot outside the band: look at the whole image once.
+    det = vision::detect_spot_difference(on->image_bgr, off->image_bgr, {});
+  }
+  if (!det) return Status(StatusCode::device_error, "no laser spot found");
+  return det->pixel;
+#else
+  (void)search;
+  (void)stop;
+  return Status(StatusCode::not_supported, "built without ldv_vision: no spot detector");
+#endif
+}
+
+// ---------------------------------------------------------------------------------------------
+Engine::Engine(DeviceSet devices, geom::RigCalibration calibration, EngineOptions options)
+    : devices_(std::move(devices)),
+      calib_(std::move(calibration)),
+      o_(options),
+      interlock_(calib_.extrinsics, o_.interlock),
+      plant_(devices_, interlock_, o_.ptu_speed_rad_s) {
+  state_.mission_phase = "idle";
+  snapshot_.store(std::make_shared<const Snapshot>(state_));
+  log("info", "engine ready; calibration: " + calib_.source);
+}
+
+Engine::~Engine() {
+  stop();
+}
+
+void Engine::start() {
+  if (thread_.joinable()) return;
+  thread_ = std::jthread([this](std::stop_token st) { run(st); });
+}
+
+void Engine::stop() {
+  if (!thread_.joinable()) return;
+  thread_.request_stop();
+  {
+    std::lock_guard lock(action_mutex_);
+    action_stop_.request_stop();
+  }
+  queue_cv_.notify_all();
+  thread_.join();
+}
+
+void Engine::push(Command command) {
+  if (std::holds_alternative<CancelCurrent>(command)) {
+    std::lock_guard lock(action_mutex_);
+    action_stop_.request_stop();
+  }
+  {
+    std::lock_guard lock(queue_mutex_);
+    queue_.push_back(std::move(command));
+  }
+  queue_cv_.notify_one();
+}
+
+void Engine::run(std::stop_token stop) {
+  while (!stop.stop_requested()) {
+    std::optional<Command> cmd;
+    {
+      std::unique_lock lock(queue_mutex_);
+      if (queue_.empty()) {
+        // Idle: wait a tick (real time; device time advances by the devices' own calls).
+        queue_cv_.wait_for(lock, stop, std::chrono::duration<double>(o_.tick_period_s),
+                           [&] { return !queue_.empty(); });
+      }
+      if (!queue_.empty()) {
+        cmd = std::move(queue_.front());
+        queue_.pop_front();
+      }
+    }
+    if (stop.stop_requested()) break;
+    if (cmd) {
+      std::stop_token action;
+      {
+        std::lock_guard lock(action_mutex_);
+        action_stop_ = std::stop_source();
+        action = action_stop_.get_token();
+      }
+      execute(*cmd, action);
+    }
+    publish(true);
+  }
+}
+
+void Engine::log(const std::string& level, const std::string& text) {
+  state_.log.push_back({devices_.clock ? devices_.clock->now_s() : 0.0, level, text});
+  if (state_.log.size() > o_.max_log_lines) state_.log.erase(state_.log.begin());
+}
+
+CameraPose Engine::camera_pose() {
+  CameraPose cam;
+  int zoom = 0;
+  if (devices_.camera) {
+    if (auto p = devices_.camera->position(); p) {
+      cam.pan_rad = p->pan_rad;
+      cam.tilt_rad = p->tilt_rad;
+      zoom = p->zoom_position;
+    }
+  }
+  if (!calib_.intrinsics.empty()) cam.intrinsics = calib_.intrinsics.at(zoom);
+  return cam;
+}
+
+void Engine::publish(bool grab_frame) {
+  ++tick_;
+  state_.tick = tick_;
+  if (devices_.clock) state_.device_time_s = devices_.clock->now_s();
+  DeviceStates& d = state_.devices;
+  if (devices_.camera) {
+    if (grab_frame) {
+      if (auto f = devices_.camera->grab(); f) {
+        state_.frame_bgr = f->image_bgr;
+        state_.frame_sequence = f->sequence;
+        d.camera_status = "ok";
+      } else {
+        d.camera_status = f.status().to_string();
+      }
+    }
+    if (auto p = devices_.camera->position(); p) {
+      d.ptz_pan_rad = p->pan_rad;
+      d.ptz_tilt_rad = p->tilt_rad;
+      d.ptz_zoom_position = p->zoom_position;
+    }
+  }
+  if (devices_.ptu) {
+    if (auto p = devices_.ptu->position(); p) {
+      d.ptu_pan_rad = p->pan_rad;
+      d.ptu_tilt_rad = p->tilt_rad;
+      d.ptu_status = "ok";
+    } else {
+      d.ptu_status = p.status().to_string();
+    }
+    if (auto l = devices_.ptu->limits(); l) {
+      d.ptu_pan_min_rad = l->pan_min_rad;
+      d.ptu_pan_max_rad = l->pan_max_rad;
+      d.ptu_tilt_min_rad = l->tilt_min_rad;
+      d.ptu_tilt_max_rad = l->tilt_max_rad;
+    }
+  }
+  if (devices_.ldv) {
+    if (auto s = devices_.ldv->focus_step(); s) d.focus_step = *s;
+    if (auto l = devices_.ldv->signal_level(); l) {
+      d.signal_level = *l;
+      d.ldv_status = "ok";
+    } else {
+      d.ldv_status = l.status().to_string();
+    }
+    if (auto on = devices_.ldv->laser_on(); on) d.laser_on = *on;
+  }
+  state_.no_go_zones.clear();
+  for (const auto& z : interlock_.no_go_zones()) state_.no_go_zones.push_back(z.rect_px);
+  if (last_spot_) {
+    state_.distance_m = last_spot_->distance_m;
+    const double b = baseline_m(calib_.extrinsics, {d.ptu_pan_rad, d.ptu_tilt_rad});
+    state_.distance_error_m =
+        calib_.depth_error(d.ptz_zoom_position, b).absolute_error_m(last_spot_->distance_m);
+  }
+  snapshot_.store(std::make_shared<const Snapshot>(state_));
+}
+
+void Engine::do_move_ptu(geom::PanTilt target, std::stop_token stop) {
+  const Status s = plant_.move_ptu(target, stop);
+  if (!s.ok())
+    log(s.code() == StatusCode::out_of_range ? "warn" : "error", "PTU: " + s.to_string());
+}
+
+void Engine::do_focus(FocusStrategy strategy, std::stop_token stop) {
+  if (!devices_.ldv || !devices_.clock) return log("error", "focus: no LDV");
+  state_.mission_phase = "focusing";
+  auto focuser = make_focuser(strategy);
+  FocusRequest req;
+  req.law = calib_.focus;
+  req.memory = &focus_memory_;
+  if (last_spot_) {
+    req.distance_m = last_spot_->distance_m;
+    req.distance_error_m = state_.distance_error_m.value_or(0.0);
+  }
+  const FocusOutcome out = focuser->focus(*devices_.ldv, *devices_.clock, req, stop);
+  state_.focus_curve.clear();
+  for (const auto& s : out.samples) state_.focus_curve.push_back(s);
+  if (out.status.ok() && req.distance_m && out.predicted_step >= 0)
+    focus_memory_.add(*req.distance_m, out.step - req.law.step_for_distance(*req.distance_m));
+  log(out.status.ok() ? "info" : "warn",
+      std::string("focus (") + to_string(strategy) + "): step " + std::to_string(out.step) +
+          " level " + std::to_string(out.level) + " in " + std::to_string(out.device_time_s) +
+          " s, " + std::to_string(out.commands) + " commands; " + out.path +
+          (out.status.ok() ? "" : " - " + out.status.to_string()));
+  state_.mission_phase = "idle";
+}
+
+void Engine::do_pick(const PickSurface& pick, std::stop_token stop) {
+  if (!devices_.clock) return;
+  state_.mission_phase = "pointing";
+  PointingRequest req;
+  req.camera = camera_pose();
+  req.destination_px = {pick.x_px, pick.y_px};
+  req.near_m = o_.scene_near_m;
+  req.far_m = o_.scene_far_m;
+  if (last_spot_)
+    req.range_guess_m = (last_spot_->point_in_ldv - calib_.extrinsics.camera_t_in_ldv_m).norm();
+  const PointingOutcome out = o_.pointing == PointingMethod::model
+                                  ? point_model(plant_, calib_, *devices_.clock, req, {}, stop)
+                                  : point_paper(plant_, calib_, *devices_.clock, req, {}, stop);
+  if (out.spot) last_spot_ = out.spot;
+  if (out.spot_px) state_.detected_spot = Pixel{out.spot_px->x(), out.spot_px->y()};
+  log(out.converged ? "info" : "warn",
+      "pointing: " + std::to_string(out.iterations) + " iterations, error " +
+          std::to_string(out.final_error_px) + " px, " + std::to_string(out.device_time_s) +
+          " s; " + out.note + (out.status.ok() ? "" : " - " + out.status.to_string()));
+  if (!out.converged) {
+    state_.mission_phase = "idle";
+    return;
+  }
+  do_focus(o_.focus, stop);
+  state_.mission_phase = "listening";
+}
+
+void Engine::do_seed(const SeedLaserSpot& seed, std::stop_token stop) {
+  (void)seed;
+  auto pos = plant_.ptu_position();
+  if (!pos) return log("error", "PTU: " + pos.status().to_string());
+  const CameraPose cam = camera_pose();
+  const auto seg =
+      geom::epipolar_segment(calib_.extrinsics, cam.intrinsics, cam.pan_rad, cam.tilt_rad,
+                             pos->pan_rad, pos->tilt_rad, o_.scene_near_m, o_.scene_far_m, 96);
+  auto spot = plant_.find_spot(seg, stop);
+  if (!spot) return log("warn", "spot: " + spot.status().to_string());
+  state_.detected_spot = Pixel{spot->x(), spot->y()};
+  if (auto tri = geom::triangulate_spot(calib_.extrinsics, cam.intrinsics, cam.pan_rad,
+                                        cam.tilt_rad, pos->pan_rad, pos->tilt_rad, *spot))
+    last_spot_ = *tri;
+}
+
+void Engine::execute(const Command& command, std::stop_token stop) {
+  std::visit(
+      [&](const auto& c) {
+        using T = std::decay_t<decltype(c)>;
+        if constexpr (std::is_same_v<T, MovePtu>) {
+          do_move_ptu({c.pan_rad, c.tilt_rad}, stop);
+        } else if constexpr (std::is_same_v<T, MovePtz>) {
+          if (devices_.camera) {
+            Status s = devices_.camera->move_to(c.pan_rad, c.tilt_rad);
+            if (s.ok()) s = devices_.camera->set_zoom(c.zoom_position);
+            if (!s.ok()) log("error", "camera: " + s.to_string());
+          }
+        } else if constexpr (std::is_same_v<T, Focus>) {
+          do_focus(c.strategy, stop);
+        } else if constexpr (std::is_same_v<T, SetFocusStep>) {
+          if (devices_.ldv)
+            if (Status s = devices_.ldv->set_focus_step(c.step); !s.ok())
+              log("error", "focus: " + s.to_string());
+        } else if constexpr (std::is_same_v<T, SetLaser>) {
+          if (devices_.ldv)
+            if (Status s = devices_.ldv->set_laser(c.on); !s.ok())
+              log("error", "laser: " + s.to_string());
+        } else if constexpr (std::is_same_v<T, SetVelocityRange>) {
+          if (devices_.ldv)
+            if (Status s = devices_.ldv->set_velocity_range(c.mm_s_per_v); !s.ok())
+              log("error", "velocity range: " + s.to_string());
+        } else if constexpr (std::is_same_v<T, AddNoGoZone>) {
+          interlock_.add_no_go({c.rect_px, camera_pose(), std::numeric_limits<double>::infinity(),
+                                "no-go " + std::to_string(interlock_.no_go_zones().size() + 1)});
+          log("info", "no-go zone added");
+        } else if constexpr (std::is_same_v<T, ClearNoGoZones>) {
+          interlock_.clear_no_go();
+          log("info", "no-go zones cleared");
+        } else if constexpr (std::is_same_v<T, PickSurface>) {
+          do_pick(c, stop);
+        } else if constexpr (std::is_same_v<T, SeedLaserSpot>) {
+          do_seed(c, stop);
+        } else if constexpr (std::is_same_v<T, SetAutomatic>) {
+          state_.automatic = c.on;
+          log("info", c.on ? "automatic mode on" : "automatic mode off");
+        } else if constexpr (std::is_same_v<T, CancelCurrent>) {
+          log("info", "cancelled");
+        } else {
+          log("warn", "command not handled by the control engine yet");
+        }
+      },
+      command);
+}
+
+}  // namespace ldv::control

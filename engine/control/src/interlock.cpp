@@ -1,0 +1,154 @@
+#include "ldv/control/interlock.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ldv::control {
+namespace {
+
+// Liang-Barsky: does segment a-b meet the rectangle?
+bool segment_meets_rect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const PixelRect& r) {
+  double t0 = 0, t1 = 1;
+  const Eigen::Vector2d d = b - a;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a.x() - r.x0_px, r.x1_px - a.x(), a.y() - r.y0_px, r.y1_px - a.y()};
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(p[i]) < 1e-12) {
+      if (q[i] < 0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+PixelRect inflate(const PixelRect& r, double m) {
+  return {std::min(r.x0_px, r.x1_px) - m, std::min(r.y0_px, r.y1_px) - m,
+          std::max(r.x0_px, r.x1_px) + m, std::max(r.y0_px, r.y1_px) + m};
+}
+
+}  // namespace
+
+SafetyInterlock::SafetyInterlock(geom::RigExtrinsics rig, InterlockOptions options)
+    : rig_(std::move(rig)), o_(options) {}
+
+void SafetyInterlock::add_no_go(KeepOutZone zone) {
+  std::lock_guard lock(mutex_);
+  no_go_.push_back(std::move(zone));
+}
+void SafetyInterlock::clear_no_go() {
+  std::lock_guard lock(mutex_);
+  no_go_.clear();
+}
+void SafetyInterlock::set_persons(std::vector<KeepOutZone> persons) {
+  std::lock_guard lock(mutex_);
+  persons_ = std::move(persons);
+}
+std::vector<KeepOutZone> SafetyInterlock::no_go_zones() const {
+  std::lock_guard lock(mutex_);
+  return no_go_;
+}
+std::vector<KeepOutZone> SafetyInterlock::person_zones() const {
+  std::lock_guard lock(mutex_);
+  return persons_;
+}
+
+double SafetyInterlock::max_focal_px() const {
+  double f = 1.0;
+  for (const auto* list : {&no_go_, &persons_})
+    for (const auto& z : *list)
+      f = std::max(f, std::max(z.camera.intrinsics.fx_px, z.camera.intrinsics.fy_px));
+  return f;
+}
+
+std::optional<std::string> SafetyInterlock::crossed(geom::PanTilt ptu) const {
+  const auto ray = geom::laser_ray(rig_, ptu.pan_rad, ptu.tilt_rad);
+  if (!ray) return std::nullopt;  // the beam misses the mirror: it goes nowhere near the scene
+  const int n = std::max(2, o_.beam_samples);
+  std::vector<Eigen::Vector3d> pts(n);
+  for (int i = 0; i < n; ++i) {
+    const double s = double(i) / (n - 1);
+    const double t =
+        1.0 / (1.0 / o_.beam_near_m + s * (1.0 / o_.beam_far_m - 1.0 / o_.beam_near_m));
+    pts[i] = ray->virtual_source_in_ldv + t * ray->direction_in_ldv;
+  }
+  for (const auto* list : {&persons_, &no_go_}) {
+    for (const auto& z : *list) {
+      const geom::Rigid3 ldv_from_cam =
+          geom::ldv_from_camera(rig_, z.camera.pan_rad, z.camera.tilt_rad);
+      const geom::Rigid3 cam_from_ldv = ldv_from_cam.inverse();
+      const PixelRect r = inflate(z.rect_px, o_.margin_px);
+      std::optional<Eigen::Vector2d> prev;
+      for (const auto& p : pts) {
+        const Eigen::Vector3d pc = cam_from_ldv * p;
+        const bool in_range = (p - ldv_from_cam.translation).norm() <= z.far_m;
+        // Project without distortion so points far outside the image stay monotone; the margin
+        // covers the distortion inside it.
+        std::optional<Eigen::Vector2d> px;
+        if (pc.z() > 1e-6 && in_range) {
+          px = Eigen::Vector2d(
+              z.camera.intrinsics.fx_px * pc.x() / pc.z() + z.camera.intrinsics.cx_px,
+              z.camera.intrinsics.fy_px * pc.y() / pc.z() + z.camera.intrinsics.cy_px);
+        }
+        if (px && prev && segment_meets_rect(*prev, *px, r)) return z.label;
+        if (px && !prev && segment_meets_rect(*px, *px, r)) return z.label;
+        prev = px;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+Status SafetyInterlock::check_pose(geom::PanTilt ptu) const {
+  std::lock_guard lock(mutex_);
+  if (auto z = crossed(ptu))
+    return {StatusCode::out_of_range, "interlock: the beam would cross " + *z};
+  return {};
+}
+
+Status SafetyInterlock::check_slew(geom::PanTilt from, geom::PanTilt to) const {
+  std::lock_guard lock(mutex_);
+  if (no_go_.empty() && persons_.empty()) return {};
+  // The beam turns by at most twice the mirror's turn: sample so its image moves < margin.
+  const double span =
+      std::max(std::abs(to.pan_rad - from.pan_rad), std::abs(to.tilt_rad - from.tilt_rad));
+  const double step = o_.margin_px / (2.0 * max_focal_px());
+  const int n = std::clamp(static_cast<int>(std::ceil(span / step)) + 1, 2, o_.max_slew_samples);
+  for (int i = 0; i < n; ++i) {
+    const double s = double(i) / (n - 1);
+    const geom::PanTilt p{from.pan_rad + s * (to.pan_rad - from.pan_rad),
+                          from.tilt_rad + s * (to.tilt_rad - from.tilt_rad)};
+    if (auto z = crossed(p)) {
+      return {StatusCode::out_of_range,
+              std::string("interlock: the beam would cross ") + *z +
+                  (i == n - 1 ? " at the destination" : " during the slew")};
+    }
+  }
+  return {};
+}
+
+Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
+                       double speed_rad_s, std::stop_token stop) {
+  if (stop.stop_requested()) return {StatusCode::cancelled, "move cancelled"};
+  auto from = ptu.position();
+  if (!from) return from.status();
+  if (Status s = interlock.check_slew(*from, target); !s.ok()) return s;
+  const double dp = std::abs(target.pan_rad - from->pan_rad);
+  const double dt = std::abs(target.tilt_rad - from->tilt_rad);
+  const double big = std::max(dp, dt);
+  if (big > 0) {
+    // Proportional speeds: both axes arrive together, so the path is the checked straight line.
+    const double vp = std::max(speed_rad_s * dp / big, 1e-3);
+    const double vt = std::max(speed_rad_s * dt / big, 1e-3);
+    if (Status s = ptu.set_speed(vp, vt); !s.ok()) return s;
+  }
+  if (Status s = ptu.move_to(target.pan_rad, target.tilt_rad); !s.ok()) return s;
+  return ptu.await_motion();
+}
+
+}  // namespace ldv::control

@@ -1,0 +1,283 @@
+#include "ldv/control/pointing.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace ldv::control {
+namespace {
+
+using geom::PanTilt;
+
+Eigen::Vector3d camera_axis_in_ldv(const geom::RigExtrinsics& rig, const CameraPose& cam) {
+  return geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad).rotation.col(2);
+}
+
+// Range along `ray` of the point with camera depth z (the fronto-parallel local surface).
+double range_for_depth(const geom::Ray3& ray, const Eigen::Vector3d& axis, double z) {
+  const double c = ray.direction.dot(axis);
+  return c > 1e-9 ? z / c : z;
+}
+
+double inverse_middle(double lo, double hi) {
+  return 2.0 / (1.0 / lo + 1.0 / hi);
+}
+
+double quantise(double angle, double res) {
+  return res > 0 ? std::round(angle / res) * res : angle;
+}
+
+// Among the count pairs around `ideal`, the one the model predicts closest to `aim_px` when the
+// beam lands at camera depth z.
+PanTilt best_quantised(const geom::RigExtrinsics& rig, const CameraPose& cam, PanTilt ideal,
+                       PanTilt res, double z, const Eigen::Vector2d& aim_px) {
+  if (!(res.pan_rad > 0) || !(res.tilt_rad > 0)) return ideal;
+  PanTilt best{quantise(ideal.pan_rad, res.pan_rad), quantise(ideal.tilt_rad, res.tilt_rad)};
+  double best_err = 1e18;
+  const double p0 = std::floor(ideal.pan_rad / res.pan_rad);
+  const double t0 = std::floor(ideal.tilt_rad / res.tilt_rad);
+  for (int dp = -1; dp <= 2; ++dp) {
+    for (int dt = -1; dt <= 2; ++dt) {
+      const PanTilt c{(p0 + dp) * res.pan_rad, (t0 + dt) * res.tilt_rad};
+      const auto px = predict_spot_px(rig, cam, c, z);
+      if (!px) continue;
+      const double e = (*px - aim_px).norm();
+      if (e < best_err) best_err = e, best = c;
+    }
+  }
+  return best;
+}
+
+struct Observation {
+  PanTilt ptu;
+  std::optional<Eigen::Vector2d> spot;
+  std::optional<geom::Triangulation> tri;
+  geom::EpipolarSegment segment;
+};
+
+Result<Observation> observe(PointingPlant& plant, const geom::RigExtrinsics& rig,
+                            const CameraPose& cam, const PointingRequest& req, int retries,
+                            std::stop_token stop) {
+  Observation o;
+  auto pos = plant.ptu_position();
+  if (!pos) return pos.status();
+  o.ptu = *pos;
+  o.segment = geom::epipolar_segment(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad, o.ptu.pan_rad,
+                                     o.ptu.tilt_rad, req.near_m, req.far_m, 96);
+  for (int attempt = 0; attempt <= retries; ++attempt) {
+    if (stop.stop_requested()) return Status(StatusCode::cancelled, "pointing cancelled");
+    auto spot = plant.find_spot(o.segment, stop);
+    if (spot) {
+      o.spot = *spot;
+      break;
+    }
+    if (spot.status().code() == StatusCode::cancelled) return spot.status();
+  }
+  if (o.spot)
+    o.tri = geom::triangulate_spot(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad, o.ptu.pan_rad,
+                                   o.ptu.tilt_rad, *o.spot);
+  return o;
+}
+
+void record(PointingOutcome& out, const Observation& o, double aim_range_m,
+            const Eigen::Vector2d& dest) {
+  PointingIteration it;
+  it.ptu = o.ptu;
+  it.aim_range_m = aim_range_m;
+  it.spot_px = o.spot;
+  if (o.tri) it.distance_m = o.tri->distance_m;
+  if (o.spot) it.error_px = (*o.spot - dest).norm();
+  out.history.push_back(it);
+  out.ptu = o.ptu;
+  if (o.spot) {
+    out.spot_px = o.spot;
+    out.final_error_px = it.error_px;
+  }
+  if (o.tri) out.spot = o.tri;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector2d> predict_spot_px(const geom::RigExtrinsics& rig,
+                                               const CameraPose& cam, PanTilt ptu,
+                                               double camera_depth_m) {
+  const auto ray = geom::laser_ray(rig, ptu.pan_rad, ptu.tilt_rad);
+  if (!ray) return std::nullopt;
+  const geom::Rigid3 ldv_from_cam = geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad);
+  const Eigen::Vector3d axis = ldv_from_cam.rotation.col(2);
+  const double denom = ray->direction_in_ldv.dot(axis);
+  if (std::abs(denom) < 1e-9) return std::nullopt;
+  const double t =
+      (camera_depth_m - (ray->virtual_source_in_ldv - ldv_from_cam.translation).dot(axis)) / denom;
+  if (!(t > 0)) return std::nullopt;
+  const Eigen::Vector3d p = ray->virtual_source_in_ldv + t * ray->direction_in_ldv;
+  return geom::project(cam.intrinsics, ldv_from_cam.inverse() * p);
+}
+
+double baseline_m(const geom::RigExtrinsics& rig, PanTilt ptu) {
+  const auto ray = geom::laser_ray(rig, ptu.pan_rad, ptu.tilt_rad);
+  if (!ray) return (rig.camera_t_in_ldv_m - rig.ptu_t_in_ldv_m).norm();
+  return (rig.camera_t_in_ldv_m - ray->virtual_source_in_ldv).norm();
+}
+
+PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& calib, Clock& clock,
+                            const PointingRequest& req, const ModelPointingOptions& opt,
+                            std::stop_token stop) {
+  PointingOutcome out;
+  const double t_start = clock.now_s();
+  const geom::RigExtrinsics& rig = calib.extrinsics;
+  const CameraPose& cam = req.camera;
+  const Eigen::Vector3d axis = camera_axis_in_ldv(rig, cam);
+  const auto ray_for = [&](const Eigen::Vector2d& px) {
+    return geom::camera_ray_in_ldv(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad, px);
+  };
+  const geom::Ray3 dest_ray = ray_for(req.destination_px);
+  double lo = req.near_m, hi = req.far_m;
+  double range = req.range_guess_m.value_or(std::sqrt(req.near_m * req.far_m));
+  range = std::clamp(range, lo, hi);
+  Eigen::Vector2d aim_px = req.destination_px;  // shifted to absorb calibration error
+  auto hint = plant.ptu_position();
+  PanTilt current = hint ? *hint : PanTilt{};
+  int lost = 0;
+  auto done = [&](Status s, std::string note) {
+    out.status = std::move(s);
+    out.note = std::move(note);
+    out.device_time_s = clock.now_s() - t_start;
+    return out;
+  };
+  for (int it = 1; it <= opt.max_iterations; ++it) {
+    if (stop.stop_requested()) return done({StatusCode::cancelled, "pointing cancelled"}, "stop");
+    const geom::Ray3 aim_ray = ray_for(aim_px);
+    const Eigen::Vector3d target = aim_ray.origin + range * aim_ray.direction;
+    const auto inv = geom::point_beam_at(rig, target, current);
+    if (!inv)
+      return done({StatusCode::out_of_range, "no PTU angles send the beam to that pixel"},
+                  "inverse pointing failed");
+    const double z = (target - aim_ray.origin).dot(axis);
+    const PanTilt cmd = best_quantised(rig, cam, inv->ptu, plant.ptu_resolution(), z, aim_px);
+    if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
+    out.iterations = it;
+    auto obs = observe(plant, rig, cam, req, opt.spot_retries, stop);
+    if (!obs) return done(obs.status(), "observation failed");
+    current = obs->ptu;
+    record(out, *obs, range, req.destination_px);
+    if (!obs->spot || !obs->tri) {
+      // The beam landed where the camera cannot see it (occluded, off the image): try the other
+      // half of the bracket.
+      if (++lost > 2)
+        return done({StatusCode::device_error, "laser spot lost"}, "spot not found three times");
+      range = inverse_middle(lo, hi) == range ? inverse_middle(lo, range) : inverse_middle(lo, hi);
+      continue;
+    }
+    const Eigen::Vector2d err = *obs->spot - req.destination_px;
+    if (err.norm() <= opt.tolerance_px) {
+      out.converged = true;
+      return done({}, "converged");
+    }
+    // Which side of the aim point did the beam land? Along the beam, farther hits image farther
+    // along the epipolar line.
+    const auto& ray_now = geom::laser_ray(rig, obs->ptu.pan_rad, obs->ptu.tilt_rad);
+    double along = 0;
+    if (ray_now) {
+      const geom::Rigid3 cam_from_ldv =
+          geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad).inverse();
+      const double tl = obs->tri->t_laser_m;
+      const auto a = geom::project(
+          cam.intrinsics,
+          cam_from_ldv * (ray_now->virtual_source_in_ldv + 0.97 * tl * ray_now->direction_in_ldv));
+      const auto b = geom::project(
+          cam.intrinsics,
+          cam_from_ldv * (ray_now->virtual_source_in_ldv + 1.03 * tl * ray_now->direction_in_ldv));
+      const auto pred = predict_spot_px(rig, cam, obs->ptu, z);
+      if (a && b && pred && (*b - *a).norm() > 1e-9)
+        along = (*obs->spot - *pred).dot((*b - *a).normalized());
+    }
+    if (along > 0)
+      lo = std::max(lo, range);
+    else
+      hi = std::min(hi, range);
+    // New range from the surface the spot landed on (fronto-parallel locally).
+    const double z_hit = (obs->tri->point_in_ldv - aim_ray.origin).dot(axis);
+    double next = range_for_depth(aim_ray, axis, z_hit);
+    const bool consistent = std::abs(next - range) < 0.003 * range;
+    if (!(next > lo && next < hi)) next = inverse_middle(lo, hi);
+    if (consistent) {
+      // The range is right; what is left is calibration error (or PTU quantisation): shift the
+      // aim pixel by the residual.
+      aim_px += req.destination_px - *obs->spot;
+    }
+    if ((hi - lo) < 1e-4 * range && !consistent)
+      return done({StatusCode::device_error, "cannot converge: the destination is on a depth edge"},
+                  "bracket collapsed");
+    range = next;
+  }
+  return done({StatusCode::timeout, "pointing did not converge within the iteration limit"},
+              "iteration cap");
+}
+
+PointingOutcome point_paper(PointingPlant& plant, const geom::RigCalibration& calib, Clock& clock,
+                            const PointingRequest& req, const PaperPointingOptions& opt,
+                            std::stop_token stop) {
+  PointingOutcome out;
+  const double t_start = clock.now_s();
+  const geom::RigExtrinsics& rig = calib.extrinsics;
+  const CameraPose& cam = req.camera;
+  const Eigen::Vector3d axis = camera_axis_in_ldv(rig, cam);
+  auto done = [&](Status s, std::string note) {
+    out.status = std::move(s);
+    out.note = std::move(note);
+    out.device_time_s = clock.now_s() - t_start;
+    return out;
+  };
+  // P_i(0): the current spot, which has a distance.
+  auto obs = observe(plant, rig, cam, req, 1, stop);
+  if (!obs) return done(obs.status(), "observation failed");
+  record(out, *obs, 0.0, req.destination_px);
+  if (!obs->spot || !obs->tri)
+    return done({StatusCode::device_error, "no initial laser spot"}, "no P(0)");
+  const PanTilt res = plant.ptu_resolution();
+  for (int it = 1; it <= opt.max_iterations; ++it) {
+    if (stop.stop_requested()) return done({StatusCode::cancelled, "pointing cancelled"}, "stop");
+    const Eigen::Vector2d dp = req.destination_px - *obs->spot;
+    if (dp.norm() < opt.tolerance_px) {
+      out.converged = true;
+      return done({}, "converged");
+    }
+    // Total PTU angles from the pixel displacement: the half-angle rule, written as the inverse
+    // image Jacobian of the rig at the previous spot's depth (on the paper's rig, where the PTU
+    // axes are parallel to the camera's, this is half the camera angles).
+    const double z = (obs->tri->point_in_ldv - rig.camera_t_in_ldv_m).dot(axis);
+    const double h = 1e-4;
+    const auto p0 = predict_spot_px(rig, cam, obs->ptu, z);
+    const auto pp = predict_spot_px(rig, cam, {obs->ptu.pan_rad + h, obs->ptu.tilt_rad}, z);
+    const auto pt = predict_spot_px(rig, cam, {obs->ptu.pan_rad, obs->ptu.tilt_rad + h}, z);
+    if (!p0 || !pp || !pt)
+      return done({StatusCode::out_of_range, "beam does not project into the image"}, "jacobian");
+    Eigen::Matrix2d j;
+    j.col(0) = (*pp - *p0) / h;
+    j.col(1) = (*pt - *p0) / h;
+    if (std::abs(j.determinant()) < 1e-9)
+      return done({StatusCode::out_of_range, "degenerate pointing geometry"}, "jacobian");
+    Eigen::Vector2d step = j.inverse() * dp / opt.m;
+    // A step smaller than one PTU count would never move: take at least one count.
+    if (res.pan_rad > 0 && std::abs(step(0)) < res.pan_rad &&
+        std::abs((j.inverse() * dp)(0)) > 0.5 * res.pan_rad)
+      step(0) = std::copysign(res.pan_rad, step(0));
+    if (res.tilt_rad > 0 && std::abs(step(1)) < res.tilt_rad &&
+        std::abs((j.inverse() * dp)(1)) > 0.5 * res.tilt_rad)
+      step(1) = std::copysign(res.tilt_rad, step(1));
+    const PanTilt cmd{obs->ptu.pan_rad + step(0), obs->ptu.tilt_rad + step(1)};
+    if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
+    out.iterations = it;
+    auto next = observe(plant, rig, cam, req, 1, stop);
+    if (!next) return done(next.status(), "observation failed");
+    record(out, *next, 0.0, req.destination_px);
+    if (!next->spot || !next->tri)
+      return done({StatusCode::device_error, "laser spot lost"}, "spot not on the segment");
+    obs = std::move(next);
+  }
+  return done({StatusCode::timeout, "pointing did not converge within the iteration limit"},
+              "iteration cap");
+}
+
+}  // namespace ldv::control

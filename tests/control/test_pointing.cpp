@@ -1,0 +1,155 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <random>
+
+#include "ldv/control/pointing.h"
+#include "synthetic_plant.h"
+
+namespace ldv::control {
+namespace {
+
+using test::Panel;
+using test::SyntheticPlant;
+
+CameraPose test_camera() {
+  CameraPose cam;
+  cam.intrinsics.fx_px = cam.intrinsics.fy_px = 3000.0;
+  return cam;
+}
+
+std::vector<Panel> corridor_panels() {
+  return {{30.0, -3.0, 3.0, -6.0, 6.0},   // back wall
+          {22.0, -0.5, 1.0, -0.5, 2.0}};  // a box face 8 m in front of it
+}
+
+struct Stats {
+  int cases = 0, converged = 0;
+  std::vector<int> iterations;
+  double worst_error_px = 0;
+};
+
+// Random destinations on what the camera sees; the spot starts on another random point (often
+// the other surface: a depth jump).
+Stats run_model(const geom::RigExtrinsics& true_rig, const geom::RigExtrinsics& calib_rig, int n,
+                unsigned seed) {
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  SyntheticPlant plant(clock, true_rig, cam, corridor_panels(), seed);
+  geom::RigCalibration calib;
+  calib.extrinsics = calib_rig;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(20, 620), uy(20, 460);
+  Stats st;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d start_px(ux(rng), uy(rng)), dest(ux(rng), uy(rng));
+    const auto p0 = plant.seen_at(start_px);
+    const auto pd = plant.seen_at(dest);
+    if (!p0 || !pd) continue;
+    const auto start = geom::point_beam_at(true_rig, *p0);
+    if (!start) {
+      ADD_FAILURE() << "no PTU angles for the start point";
+      continue;
+    }
+    plant.set_ptu(start->ptu);
+    PointingRequest req;
+    req.camera = cam;
+    req.destination_px = dest;
+    req.range_guess_m = (*p0 - true_rig.camera_t_in_ldv_m).norm();
+    req.near_m = 5;
+    req.far_m = 100;
+    const auto out = point_model(plant, calib, *clock, req);
+    ++st.cases;
+    st.iterations.push_back(out.iterations);
+    if (out.converged) {
+      ++st.converged;
+      // Against truth, not the noisy detection the algorithm saw.
+      const auto truth = plant.true_spot_px(plant.ptu());
+      if (!truth) {
+        ADD_FAILURE() << "converged spot not visible in truth";
+        continue;
+      }
+      st.worst_error_px = std::max(st.worst_error_px, (*truth - dest).norm());
+    } else {
+      // Misses are reported, not hidden: destinations next to a depth edge can put the beam where
+      // the camera cannot see it.
+      std::cout << "case " << i << " did not converge: " << out.status.to_string() << " ("
+                << out.note << "), iterations " << out.iterations << ", last error "
+                << out.final_error_px << "\n";
+    }
+  }
+  return st;
+}
+
+int median(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+TEST(ModelPointing, ConvergesAcrossDepthJumpsWithExactCalibration) {
+  const auto rig = test::nominal_rig();
+  const Stats st = run_model(rig, rig, 120, 3);
+  ASSERT_GT(st.cases, 80);
+  EXPECT_GE(st.converged, 0.95 * st.cases) << "of " << st.cases;
+  EXPECT_LE(median(st.iterations), 3);
+  EXPECT_LE(st.worst_error_px, 1.5) << "1 px tolerance on a detection with 0.2 px noise";
+}
+
+TEST(ModelPointing, AbsorbsASmallCalibrationError) {
+  const auto truth = test::nominal_rig();
+  auto calib = truth;
+  calib.camera_r0 = calib.camera_r0 * geom::rotation_from_axis_angle<double>(
+                                          Eigen::Vector3d(0.0005, -0.0008, 0.0003));
+  calib.ptu_t_in_ldv_m += Eigen::Vector3d(0.003, -0.002, 0.004);
+  const Stats st = run_model(truth, calib, 60, 5);
+  EXPECT_GE(st.converged, 0.95 * st.cases) << "of " << st.cases;
+  EXPECT_LE(median(st.iterations), 4);
+}
+
+TEST(ModelPointing, ReportsWhenTheDestinationCannotBeReached) {
+  const auto rig = test::nominal_rig();
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  // Only the box: the destination pixel looks past it into nothing.
+  SyntheticPlant plant(clock, rig, cam, {{22.0, -0.5, 1.0, -0.5, 2.0}}, 1);
+  geom::RigCalibration calib;
+  calib.extrinsics = rig;
+  const auto p0 = plant.seen_at({320, 240});
+  ASSERT_TRUE(p0.has_value());
+  plant.set_ptu(geom::point_beam_at(rig, *p0)->ptu);
+  PointingRequest req;
+  req.camera = cam;
+  req.destination_px = {30, 30};
+  req.range_guess_m = 22;
+  const auto out = point_model(plant, calib, *clock, req);
+  EXPECT_FALSE(out.converged);
+  EXPECT_FALSE(out.status.ok());
+  EXPECT_LE(out.iterations, 8);
+}
+
+TEST(PaperPointing, ConvergesSlowlyOnASmoothSurface) {
+  const auto rig = test::nominal_rig();
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  SyntheticPlant plant(clock, rig, cam, {{30.0, -3.0, 3.0, -6.0, 6.0}}, 2);
+  geom::RigCalibration calib;
+  calib.extrinsics = rig;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(40, 600), uy(40, 440);
+  for (int i = 0; i < 5; ++i) {
+    const auto p0 = plant.seen_at({ux(rng), uy(rng)});
+    ASSERT_TRUE(p0.has_value());
+    plant.set_ptu(geom::point_beam_at(rig, *p0)->ptu);
+    PointingRequest req;
+    req.camera = cam;
+    req.destination_px = {ux(rng), uy(rng)};
+    const auto paper = point_paper(plant, calib, *clock, req);
+    EXPECT_TRUE(paper.converged) << paper.status.to_string() << " after " << paper.iterations;
+    EXPECT_LE(paper.final_error_px, 2.0);
+    EXPECT_GT(paper.iterations, 10) << "1/m per step cannot be quick";
+  }
+}
+
+}  // namespace
+}  // namespace ldv::control
