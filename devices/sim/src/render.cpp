@@ -248,27 +248,48 @@ struct Renderer::Impl {
     rays_zoom = zoom;
   }
 
+  // Quads of one surface tested together: a box's six faces behind one bounding-box test.
+  struct ViewGroup {
+    std::size_t first = 0, count = 0;
+    bool box = false;
+    Eigen::Vector3d bmin, bmax;
+  };
+
   // Nearest quad along o + t d (the view's origin), with the per-view numerators.
-  static bool cast_background(const std::vector<Quad>& quads, const std::vector<double>& num,
-                              const Eigen::Vector3d& o, const Eigen::Vector3d& d, RayHit* hit) {
+  static bool cast_background(const std::vector<ViewGroup>& groups, const std::vector<Quad>& quads,
+                              const std::vector<double>& num, const Eigen::Vector3d& o,
+                              const Eigen::Vector3d& d, RayHit* hit) {
     double best = 1e9;
     int best_q = -1;
     double best_s = 0, best_v = 0;
-    for (std::size_t q = 0; q < quads.size(); ++q) {
-      const Quad& qd = quads[q];
-      const double denom = qd.normal.dot(d);
-      if (std::abs(denom) < 1e-12) continue;
-      const double t = num[q] / denom;
-      if (!(t > 1e-6 && t < best)) continue;
-      const Eigen::Vector3d rel = o + t * d - qd.corner;
-      const double sv = qd.dual_u.dot(rel);
-      if (sv < 0 || sv > 1) continue;
-      const double vv = qd.dual_v.dot(rel);
-      if (vv < 0 || vv > 1) continue;
-      best = t;
-      best_q = int(q);
-      best_s = sv;
-      best_v = vv;
+    const Eigen::Vector3d inv(1.0 / d.x(), 1.0 / d.y(), 1.0 / d.z());
+    for (const ViewGroup& g : groups) {
+      if (g.box) {
+        double t0 = 1e-6, t1 = best;
+        for (int k = 0; k < 3; ++k) {
+          double a = (g.bmin[k] - o[k]) * inv[k], b = (g.bmax[k] - o[k]) * inv[k];
+          if (a > b) std::swap(a, b);
+          t0 = std::max(t0, a);
+          t1 = std::min(t1, b);
+        }
+        if (!(t0 <= t1)) continue;
+      }
+      for (std::size_t q = g.first; q < g.first + g.count; ++q) {
+        const Quad& qd = quads[q];
+        const double denom = qd.normal.dot(d);
+        if (std::abs(denom) < 1e-12) continue;
+        const double t = num[q] / denom;
+        if (!(t > 1e-6 && t < best)) continue;
+        const Eigen::Vector3d rel = o + t * d - qd.corner;
+        const double sv = qd.dual_u.dot(rel);
+        if (sv < 0 || sv > 1) continue;
+        const double vv = qd.dual_v.dot(rel);
+        if (vv < 0 || vv > 1) continue;
+        best = t;
+        best_q = int(q);
+        best_s = sv;
+        best_v = vv;
+      }
     }
     if (best_q < 0) return false;
     const Quad& qd = quads[std::size_t(best_q)];
@@ -279,6 +300,49 @@ struct Renderer::Impl {
     hit->uv_m = {best_s * qd.len_u, best_v * qd.len_v};
     hit->part = qd.face;
     return true;
+  }
+
+  // Groups of the quads that may be seen in this view (outside the view frustum: dropped).
+  std::vector<ViewGroup> visible_groups(const std::vector<Quad>& quads,
+                                        const geom::Rigid3& w_from_c) {
+    const Eigen::Vector3d o = w_from_c.translation;
+    const std::size_t n = std::size_t(width) * height;
+    const Eigen::Vector3d c[4] = {
+        w_from_c.rotation * rays_cam[0], w_from_c.rotation * rays_cam[std::size_t(width) - 1],
+        w_from_c.rotation * rays_cam[n - 1], w_from_c.rotation * rays_cam[n - std::size_t(width)]};
+    const Eigen::Vector3d mid = w_from_c.rotation * Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d planes[4];
+    for (int i = 0; i < 4; ++i) {
+      planes[i] = c[i].cross(c[(i + 1) % 4]).normalized();
+      if (planes[i].dot(mid) < 0) planes[i] = -planes[i];
+    }
+    std::vector<ViewGroup> out;
+    for (std::size_t i = 0; i < quads.size();) {
+      ViewGroup g;
+      g.first = i;
+      const SurfaceSpec* s = quads[i].surface;
+      g.box = s && s->shape == ShapeKind::box && quads[i].face == 0 && i + 6 <= quads.size();
+      g.count = g.box ? 6 : 1;
+      g.bmin = Eigen::Vector3d::Constant(1e300);
+      g.bmax = Eigen::Vector3d::Constant(-1e300);
+      for (std::size_t q = i; q < i + g.count; ++q)
+        for (const Eigen::Vector3d& p :
+             {quads[q].corner, Eigen::Vector3d(quads[q].corner + quads[q].edge_u),
+              Eigen::Vector3d(quads[q].corner + quads[q].edge_v),
+              Eigen::Vector3d(quads[q].corner + quads[q].edge_u + quads[q].edge_v)}) {
+          g.bmin = g.bmin.cwiseMin(p);
+          g.bmax = g.bmax.cwiseMax(p);
+        }
+      i += g.count;
+      const Eigen::Vector3d center = 0.5 * (g.bmin + g.bmax);
+      const double radius = 0.5 * (g.bmax - g.bmin).norm();
+      const double margin = radius + 0.02 * (center - o).norm() + 1e-3;
+      bool inside = true;
+      for (const auto& pl : planes)
+        if (pl.dot(center - o) < -margin) inside = false;
+      if (inside) out.push_back(g);
+    }
+    return out;
   }
 
   void ensure_background(const CameraView& view) {
@@ -300,6 +364,7 @@ struct Renderer::Impl {
     std::vector<double> num(quads.size());
     for (std::size_t q = 0; q < quads.size(); ++q)
       num[q] = quads[q].plane_d - quads[q].normal.dot(o);
+    const std::vector<ViewGroup> groups = visible_groups(quads, w_from_c);
     rays_world.resize(rays_cam.size());
     bg.create(height, width, CV_8UC3);
     bg_depth.create(height, width, CV_32F);
@@ -314,7 +379,7 @@ struct Renderer::Impl {
         const Eigen::Vector3d d = w_from_c.rotation * rays_cam[i];
         rays_world[i] = d;
         RayHit h;
-        if (!cast_background(quads, num, o, d, &h)) {
+        if (!cast_background(groups, quads, num, o, d, &h)) {
           write_pixel(row[x], sky);
           drow[x] = std::numeric_limits<float>::infinity();
           irow[x] = kNoSurface;
@@ -413,14 +478,18 @@ struct Renderer::Impl {
         2 * 633e-9 * hit.distance_m / (geom::kPi * 0.004) * std::sqrt(1 + 3 * x * x);
 #endif
     // Image of the spot: its geometric size plus the lens blur, with the energy the camera
-    // collects (falls as (f / z)^2 for a constant f-number) spread over it.
+    // collects: (f / z)^2 for a constant f-number, times (f_wide / f)^1.15 because a PTZ lens's
+    // f-number rises with zoom. A focused spot at 30 m then peaks near 90 grey levels at wide
+    // zoom and saturates a few pixels at full zoom.
     constexpr double kBlurPx = 1.1;
-    constexpr double kEnergy = 0.113;  // a focused spot at 30 m reads ~90 DN at wide zoom
+    constexpr double kEnergy = 0.113;
+    constexpr double kApertureExponent = 1.15;
     const double scale = f / std::max(p_cam.z(), 1e-6);
     const double w_geom = 0.5 * spot.spot_diameter_m * scale;
     const double w = std::sqrt(w_geom * w_geom + kBlurPx * kBlurPx);
     const double reflect = hit.optics.retro_reflective ? 3.0 : 1.0;
-    const double energy = kEnergy * scale * scale * reflect;  // peak * w^2
+    const double aperture = std::pow(scene->ptz.focal_wide_px / f, kApertureExponent);
+    const double energy = kEnergy * scale * scale * aperture * reflect;  // peak * w^2
     spot.radius_px = w;
     spot.peak = energy / (w * w);
     spot.drawn = true;
@@ -473,6 +542,10 @@ struct Renderer::Impl {
           v += b.amp * std::exp(-2.0 * (bx * bx + by * by) / b.w2);
         }
         if (v < 0.02) continue;
+        // The sensor's knee: linear up to 150 grey levels, then rolling off towards 255, so the
+        // brightest speckle blobs stay distinct instead of clipping flat (monotone: maxima and
+        // the spot's symmetry are kept).
+        if (v > 150.0) v = 150.0 + 140.0 * (1.0 - std::exp(-(v - 150.0) / 140.0));
         // Red; a saturated core turns whitish as green and blue fill up too.
         row[x][2] = cv::saturate_cast<std::uint8_t>(row[x][2] + v);
         const double gb = 0.18 * v;

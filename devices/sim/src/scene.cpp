@@ -441,7 +441,7 @@ std::filesystem::path repo_root() {
 }  // namespace
 
 std::filesystem::path Scene::speech_path(const PersonSpec& p) const {
-  const std::string src = file.empty() ? name : file.filename().string();
+  const std::string src = !source.empty() ? source : file.filename().string();
   int index = 0;
   for (std::size_t i = 0; i < people.size(); ++i)
     if (&people[i] == &p || people[i].id == p.id) index = int(i);
@@ -477,6 +477,7 @@ Scene parse_scene(const std::string& json_text, const std::string& source_name,
                       "devices", "surfaces", "people", "noise", "board"});
   Scene s;
   s.file = file;
+  s.source = source_name;
   s.name = root.has("name") ? root.at("name").string() : file.stem().string();
   if (root.has("sky_color")) s.sky_rgb = root.at("sky_color").color();
   if (root.has("ambient")) {

@@ -178,6 +178,7 @@ struct BoardSpec {
 struct Scene {
   std::string name;
   std::filesystem::path file;  // where it was read from (empty when parsed from text)
+  std::string source;          // name used in error messages ("corridor.json")
   std::vector<SurfaceSpec> surfaces;
   std::vector<PersonSpec> people;
   std::vector<NoiseSourceSpec> noise;
