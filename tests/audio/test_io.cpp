@@ -118,6 +118,16 @@ TEST(NullSink, ConsumesAtTheSampleRateOnTheClock) {
               200.0);  // 0.5 s stall - 0.1 s buffer
 }
 
+TEST(NullSink, FullBufferNeverStallsOnAFastClock) {
+  // Odd block sizes into a full buffer: every write must return (no rounding livelock).
+  auto clock = std::make_shared<FastClock>(0.1234567);
+  NullSink sink(clock, {48000, 0.1, 0.016});
+  std::vector<float> block(383, 0.1f);
+  for (int b = 0; b < 2000; ++b)
+    ASSERT_TRUE(sink.write(std::span<const float>(block).first(1 + b % 383)).ok());
+  EXPECT_LE(sink.stats().buffered_s, 0.1 + 1e-9);
+}
+
 TEST(NullSink, VolumeAndMute) {
   auto clock = std::make_shared<FastClock>();
   NullSink sink(clock, {16000});

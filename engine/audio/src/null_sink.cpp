@@ -37,9 +37,11 @@ Status NullSink::write(std::span<const float> samples, std::stop_token stop) {
         capacity > written_ - consumed_ ? capacity - (written_ - consumed_) : 0;
     if (room == 0) {
       // Wait until the device has consumed one more chunk (device time).
+      // Half a frame beyond the boundary so that rounding in advance() cannot leave the
+      // consumption one frame short (which would wait forever on a FastClock).
       const double t_next =
           start_time_s_ +
-          double(consumed_ + std::min<std::uint64_t>(samples.size() - done, capacity)) /
+          (double(consumed_ + std::min<std::uint64_t>(samples.size() - done, capacity)) + 0.5) /
               config_.sample_rate_hz;
       if (!clock_->sleep_until(t_next, stop))
         return Status(StatusCode::cancelled, "NullSink: stopped while waiting for buffer space");
