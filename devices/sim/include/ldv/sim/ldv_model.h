@@ -60,9 +60,12 @@ struct LevelModelParams {
 
   // Speckle: log-normal factor on q, a new realisation when the spot moves by about one spot
   // diameter, or the focus by about speckle_focus_correlation_steps (the spot size changes).
-  // Retro tape (glass beads) returns a steadier signal than a diffuse surface.
-  double speckle_sigma_diffuse = 0.30;
-  double speckle_sigma_retro = 0.03;
+  // The level meter smooths the return, so fading is milder than fully developed speckle: Table
+  // 4's nine untreated readings all lie in 11-21 although their q*D alone spans 0.7-1.3, which
+  // bounds the spread to about +-20 %. Retro tape (glass beads) returns a steadier signal: Table
+  // 2's 60-140 m levels lie within 2 % of 512 (1 - exp(-186 / D)).
+  double speckle_sigma_diffuse = 0.20;
+  double speckle_sigma_retro = 0.02;
   double speckle_focus_correlation_steps = 15.0;
 
   // Secondary peaks: up to this many per surface patch, drawn from the seed and the hit position.
@@ -70,7 +73,7 @@ struct LevelModelParams {
   double secondary_min_offset_steps = 25.0;
   double secondary_max_offset_steps = 90.0;
   double secondary_min_relative_q = 0.05;
-  double secondary_max_relative_q = 0.25;
+  double secondary_max_relative_q = 0.5;
   double secondary_patch_m = 0.25;  // secondary peaks are the same within such a patch
 
   // HeNe cavity pattern: the return is strongest when the stand-off distance is a multiple of
@@ -111,8 +114,8 @@ struct LevelModelParams {
   double focus_motor_steps_per_s = 4000.0;
   double focus_settle_s = 0.03;
   // Built-in autofocus: sweep of the full range (Table 2: "built-in focus always 15 s").
-  double autofocus_full_sweep_s = 13.8;
-  double autofocus_sample_period_s = 0.01;
+  double autofocus_full_sweep_s = 14.2;
+  double autofocus_sample_period_s = 0.004;  // ~1 step apart
   int autofocus_medium_half_span_steps = 400;
   int autofocus_small_half_span_steps = 100;
 
