@@ -1,0 +1,31 @@
+#pragma once
+// Chooses what the workstation talks to: ldv_control's engine on the simulated scene (or configured
+// devices), or the demo link when asked for (--demo) or when the engine cannot be built here.
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "ldv/ui/engine_link.h"
+
+namespace ldv::app {
+
+struct EngineOptions {
+  std::string scene = "assets/scenes/corridor.json";
+  std::string devices_config;  // empty: simulated devices
+  std::string calibration;     // empty: the scene's own calibration
+  bool demo = false;           // use the demo link instead of the engine
+  bool lockstep = false;       // demo only: one engine tick per UI frame (scripted tests)
+  bool real_time = true;
+};
+
+struct EngineHandle {
+  std::unique_ptr<ui::EngineLink> link;
+  std::string description;  // shown in the window title and the log
+  std::string error;        // why the engine is not running (link is then null)
+  // Called once per UI frame before latest(); advances lockstep links.
+  std::function<void()> on_frame;
+};
+
+EngineHandle start_engine(const EngineOptions& options);
+
+}  // namespace ldv::app
