@@ -98,7 +98,7 @@ Status build_ptu(const DeviceConfig& c, DeviceRig& rig) {
     if (!link) return prefixed(link.status(), "ptu");
     PtuEmulatorOptions eo;
     eo.faults = c.faults;
-    eo.link_baud = pc.link.kind == LinkKind::tcp ? 0 : pc.link.baud;
+    eo.link_baud = 0;  // the simulated devices already spend a serial round trip per call
     auto emu = PtuEmulator::create(rig.sim.ptu, std::move(link->server), rig.devices.clock, eo);
     if (!emu) return prefixed(emu.status(), "ptu");
     rig.emulators.push_back(std::shared_ptr<Emulator>(std::move(*emu)));
@@ -142,7 +142,7 @@ Status build_camera(const DeviceConfig& c, DeviceRig& rig) {
     ViscaEmulatorOptions eo;
     eo.faults = c.faults;
     eo.over_ip = o.over_ip;
-    eo.link_baud = o.over_ip ? 0 : cc.link.baud;
+    eo.link_baud = 0;  // as above
     eo.model = ViscaEmulator::model_for(*limits, cc.model.pan_deg_per_count);
     o.model = eo.model;
     auto link = open_emulated_server(cc.link.kind);
@@ -194,7 +194,7 @@ Status build_ldv(const DeviceConfig& c, DeviceRig& rig) {
     if (!link) return prefixed(link.status(), "ldv");
     PolytecEmulatorOptions eo;
     eo.faults = c.faults;
-    eo.link_baud = lc.link.baud;
+    eo.link_baud = 0;  // as above
     auto emu = PolytecEmulator::create(rig.sim.ldv, std::move(link->server), rig.devices.clock, eo);
     if (!emu) return prefixed(emu.status(), "ldv");
     rig.emulators.push_back(std::shared_ptr<Emulator>(std::move(*emu)));

@@ -102,6 +102,9 @@ Command decode_command(std::span<const std::uint8_t> p) {
     if (n != 15) return malformed("pan/tilt absolute needs 15 bytes");
     auto pan = get_nibbles(p, 6, 4), tilt = get_nibbles(p, 10, 4);
     if (!pan || !tilt) return malformed("pan/tilt position byte above 0F");
+    // Speeds: pan 01..18, tilt 01..17 (the widest any Sony head accepts).
+    if (p[4] < 0x01 || p[4] > 0x18 || p[5] < 0x01 || p[5] > 0x17)
+      return malformed("pan/tilt speed outside 01..18 / 01..17");
     c.kind = CommandKind::pan_tilt_absolute;
     c.pan_speed = p[4];
     c.tilt_speed = p[5];
