@@ -8,6 +8,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <random>
 
@@ -508,7 +509,7 @@ struct Renderer::Impl {
         h = combine(h, std::uint64_t(std::int64_t(std::floor(hit.point_world[i] / cell))));
       h = combine(h, std::uint64_t(std::int64_t(std::floor(beam.focus_step / 15.0))));
       const int n = 6 + int(unit(combine(h, 99)) * 5);
-      const double wb = std::max(0.75, 0.32 * w);
+      const double wb = std::max(0.7, 0.2 * w);  // blobs about a fifth of the spot
       std::vector<double> a(static_cast<std::size_t>(n));
       double sum = 0;
       for (int i = 0; i < n; ++i) {
@@ -516,7 +517,7 @@ struct Renderer::Impl {
         sum += a[std::size_t(i)];
       }
       for (int i = 0; i < n; ++i) {
-        const double r = 0.85 * w * std::sqrt(unit(combine(h, 300 + std::uint64_t(i))));
+        const double r = w * std::sqrt(unit(combine(h, 300 + std::uint64_t(i))));
         const double th = 2 * geom::kPi * unit(combine(h, 400 + std::uint64_t(i)));
         // 75 % of the energy in the blobs, the rest in a dim envelope.
         const double amp = 0.75 * energy * a[std::size_t(i)] / sum / (wb * wb);
@@ -615,18 +616,30 @@ cv::Mat render_frame(std::shared_ptr<const World> world, const CameraView& view,
   return r.render(view, options);
 }
 
-double measure_render_fps(std::shared_ptr<const World> world, int frames) {
+namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+}  // namespace
+
+double measure_render_fps(std::shared_ptr<const World> world, int frames, bool moving_camera) {
   Renderer r(world);
   CameraView view = world->camera_view();
   RenderOptions o;
   (void)r.render(view, o);
-  const auto t0 = std::chrono::steady_clock::now();
+  // CPU time of this thread: one core, whatever else the machine is running.
+  const double t0 = thread_cpu_s();
   for (int i = 0; i < frames; ++i) {
     view.time_s += world->scene().ptz.frame_period_s;
+    if (moving_camera) view.pan_rad += 1e-3;  // every frame re-casts the background
     o.frame_index = std::uint64_t(i + 1);
     (void)r.render(view, o);
   }
-  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double dt = thread_cpu_s() - t0;
   return frames / std::max(dt, 1e-9);
 }
 

@@ -61,8 +61,11 @@ cv::Mat render_frame(std::shared_ptr<const World> world, const CameraView& view,
                      const RenderOptions& options = {});
 
 // Measured rendering speed for benchmarks (SIM-LDV's bench_sim_focus reports
-// render_fps_640x480): renders `frames` frames of a still camera with a walking person and the
-// spot on, after one warm-up frame, and returns frames per second of wall time.
-double measure_render_fps(std::shared_ptr<const World> world, int frames = 60);
+// render_fps_640x480): renders `frames` frames with a walking person, the spot and noise, after
+// one warm-up frame, and returns frames per second of the rendering thread's CPU time (one core,
+// independent of other load). Still camera: the cached background is reused; moving_camera:
+// the camera turns a little every frame, so every frame re-casts the whole view.
+double measure_render_fps(std::shared_ptr<const World> world, int frames = 60,
+                          bool moving_camera = false);
 
 }  // namespace ldv::sim
