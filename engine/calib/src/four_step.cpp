@@ -65,7 +65,7 @@ void solve_columns(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const std
 }  // namespace
 
 BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
-                                  const ExtrinsicsPrior& prior) {
+                                  const ExtrinsicsPrior& prior, int passes) {
   BaselineResult res;
   const geom::RigExtrinsics& design = prior.design;
   double s0 = 1.0;
@@ -100,30 +100,34 @@ BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
   x << design.camera_t_in_ldv_m, design.ptu_t_in_ldv_m;
   Eigen::MatrixXd a;
   Eigen::VectorXd b;
-  build(rows, r_c0, &a, &b);
-  // Step 2: T_Cx, T_Cz, T_Ux as the paper does (T_Uz stays as designed: with d_U eliminated by
-  // the pre-measured lens-to-mirror distance it is nearly unobservable here).
-  solve_columns(a, b, {0, 2, 3}, &x);
-  // Step 3: T_Cy, T_Uy with the others fixed.
-  solve_columns(a, b, {1, 4}, &x);
-  // Step 4: refine R_C0 with the translations fixed (small rotation about L's axes, linearised;
-  // re-linearised a few times, each pass a linear solve).
-  for (int it = 0; it < 5; ++it) {
-    Eigen::MatrixXd ar(3 * rows.size(), 3);
-    Eigen::VectorXd br(3 * rows.size());
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const SpotRows& s = rows[i];
-      const Eigen::Vector3d w = r_c0 * s.q;
-      const Eigen::Vector3d base =
-          s.proj * (x.head<3>() - 2.0 * s.n * s.g.dot(x.tail<3>()) - 2.0 * s.c * s.n + w);
-      Eigen::Matrix3d wx;
-      wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-      ar.block<3, 3>(3 * i, 0) = -s.proj * wx;  // d(base)/d(delta) for R_C0 <- exp(delta) R_C0
-      br.segment<3>(3 * i) = -base;
+  // One pass of steps 2-4 is the paper's; the pass is repeated (each still linear) because a
+  // camera that is not perfectly adjusted biases step 2, and step 4 alone cannot undo that.
+  for (int pass = 0; pass < passes; ++pass) {
+    build(rows, r_c0, &a, &b);
+    // Step 2: T_Cx, T_Cz, T_Ux as the paper does (T_Uz stays as designed: with d_U eliminated by
+    // the pre-measured lens-to-mirror distance it is nearly unobservable here).
+    solve_columns(a, b, {0, 2, 3}, &x);
+    // Step 3: T_Cy, T_Uy with the others fixed.
+    solve_columns(a, b, {1, 4}, &x);
+    // Step 4: refine R_C0 with the translations fixed (small rotation about L's axes, linearised;
+    // re-linearised a few times, each pass a linear solve).
+    for (int it = 0; it < 5; ++it) {
+      Eigen::MatrixXd ar(3 * rows.size(), 3);
+      Eigen::VectorXd br(3 * rows.size());
+      for (size_t i = 0; i < rows.size(); ++i) {
+        const SpotRows& s = rows[i];
+        const Eigen::Vector3d w = r_c0 * s.q;
+        const Eigen::Vector3d base =
+            s.proj * (x.head<3>() - 2.0 * s.n * s.g.dot(x.tail<3>()) - 2.0 * s.c * s.n + w);
+        Eigen::Matrix3d wx;
+        wx << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+        ar.block<3, 3>(3 * i, 0) = -s.proj * wx;  // d(base)/d(delta) for R_C0 <- exp(delta) R_C0
+        br.segment<3>(3 * i) = -base;
+      }
+      const Eigen::Vector3d delta = ar.colPivHouseholderQr().solve(br);
+      r_c0 = geom::rotation_from_axis_angle<double>(delta) * r_c0;
+      if (delta.norm() < 1e-12) break;
     }
-    const Eigen::Vector3d delta = ar.colPivHouseholderQr().solve(br);
-    r_c0 = geom::rotation_from_axis_angle<double>(delta) * r_c0;
-    if (delta.norm() < 1e-12) break;
   }
 
   res.rig = design;

@@ -74,8 +74,9 @@ struct BaselineResult {
 };
 
 // The paper's four sub-steps (linear least squares, D_i eliminated per point). Needs >= 7 spots.
+// passes = 1 is the paper's single pass; more passes repeat steps 2-4 (all linear).
 BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
-                                  const ExtrinsicsPrior& prior);
+                                  const ExtrinsicsPrior& prior, int passes = 5);
 
 struct JointOptions {
   double spot_sigma_px = 0.3;  // residual scale (the detector's repeatability, paper Table 3)
