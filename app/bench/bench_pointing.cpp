@@ -1,0 +1,210 @@
+// ldv-bench pointing: the paper's incremental pointing and our model-based pointing on the
+// simulated corridor and lab, through the same engine plant the workstation uses (PTU moves via
+// the safety interlock, laser spot by laser on/off differencing along the epipolar segment,
+// ldv_vision). Destinations are random pixels showing a static surface; each run starts from the
+// previous destination's spot, so consecutive destinations on different surfaces are depth jumps.
+// The calibration is built from the scene's rig ("scene rig (dev only)") until the calibration
+// wizard's output is used here; the final error is measured against the simulator's truth.
+#if __has_include("ldv/sim/truth.h") && __has_include("ldv/control/engine.h") && \
+                                                      __has_include("ldv/vision/spot.h")
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+
+#include "cli/registry.h"
+#include "ldv/control/engine.h"
+#include "ldv/control/interlock.h"
+#include "ldv/control/pointing.h"
+#include "ldv/sim/scene.h"
+#include "ldv/sim/sim_devices.h"
+#include "ldv/sim/truth.h"
+#include "ldv/sim/world.h"
+
+namespace {
+
+using namespace ldv;
+
+struct Options {
+  std::uint64_t seed = 1;
+  int destinations = 200;  // over both scenes
+  int paper_destinations = 20;
+  double focal_px = 2500;  // camera zoom chosen for this focal length
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * v.size())) - 1)];
+}
+
+// Development calibration from the scene's true rig (the bench may read truth; the engine code
+// only sees the RigCalibration).
+geom::RigCalibration dev_calibration(const sim::World& w) {
+  geom::RigCalibration c;
+  c.extrinsics = w.rig_extrinsics();
+  std::vector<geom::ZoomIntrinsics> z;
+  for (int zoom = 0; zoom <= 16384; zoom += 1024)
+    z.push_back({zoom, w.intrinsics_at_zoom(zoom), 0});
+  c.intrinsics = geom::ZoomIntrinsicsTable(z);
+  c.ptu_resolution_rad = w.scene().ptu.resolution_rad;
+  c.source = "scene rig (dev only)";
+  return c;
+}
+
+struct MethodStats {
+  int runs = 0, success = 0;
+  std::vector<double> iterations, final_error_px, device_time_s;
+  int jump_runs = 0, jump_success = 0;
+};
+
+LDV_REGISTER_COMMAND(
+    bench, "pointing", "Paper's incremental vs our model-based laser pointing on the simulator",
+    [](CLI::App& sub) -> cli::Runner {
+      auto o = std::make_shared<Options>();
+      sub.add_option("--seed", o->seed, "Seed");
+      sub.add_option("--destinations", o->destinations, "Destinations for ours (both scenes)")
+          ->check(CLI::PositiveNumber);
+      sub.add_option("--paper-destinations", o->paper_destinations,
+                     "Destinations for the paper's method (slow: ~1/m per step)")
+          ->check(CLI::NonNegativeNumber);
+      sub.add_option("--focal-px", o->focal_px, "Camera focal length to zoom to")
+          ->check(CLI::PositiveNumber);
+      return [o](const cli::Context& ctx) {
+        cli::BenchReport r;
+        r.bench = "pointing";
+        std::ostringstream text;
+        MethodStats ours, paper;
+        nlohmann::json runs = nlohmann::json::array();
+        std::mt19937 rng(static_cast<unsigned>(o->seed));
+        for (const std::string scene : {"corridor", "lab"}) {
+          std::shared_ptr<sim::World> world;
+          auto clock = make_clock(true);
+          DeviceSet d =
+              sim::make_sim_devices_from_scene(sim::scene_path(scene), clock, o->seed, &world);
+          if (!d.complete()) return 1;
+          sim::Truth truth(world);
+          int zoom = 0;
+          while (zoom < 16384 && world->focal_px_at_zoom(zoom) < o->focal_px) zoom += 64;
+          if (!d.camera->set_zoom(zoom).ok()) return 1;
+          const auto calib = dev_calibration(*world);
+          control::SafetyInterlock interlock(calib.extrinsics);
+          control::DevicePlant plant(d, interlock, 0.5);
+          (void)d.ldv->set_laser(true);
+          const auto pos = d.camera->position();
+          control::CameraPose cam{pos->pan_rad, pos->tilt_rad,
+                                  calib.intrinsics.at(pos->zoom_position)};
+          const sim::CameraView view{pos->pan_rad, pos->tilt_rad, pos->zoom_position, 0};
+          const cv::Mat ids = truth.surface_id_map(view);
+          std::uniform_real_distribution<double> ux(16, cam.intrinsics.width_px - 17),
+              uy(16, cam.intrinsics.height_px - 17);
+          const int n_ours =
+              scene == "corridor" ? o->destinations / 2 : o->destinations - o->destinations / 2;
+          const int n_paper = scene == "corridor"
+                                  ? o->paper_destinations / 2
+                                  : o->paper_destinations - o->paper_destinations / 2;
+          std::optional<double> last_range;
+          for (int i = 0; i < n_ours + n_paper; ++i) {
+            const bool use_paper = i >= n_ours;
+            Eigen::Vector2d dest;
+            for (int tries = 0; tries < 500; ++tries) {
+              dest = {ux(rng), uy(rng)};
+              const int id = ids.at<int>(static_cast<int>(std::lround(dest.y())),
+                                         static_cast<int>(std::lround(dest.x())));
+              if (id >= 0 && id < sim::kPersonIdBase && id != sim::kBoardId) break;
+            }
+            // Truth for the report: is this a depth jump from where the spot is now?
+            const auto ptu_now = d.ptu->position();
+            const auto before = truth.spot(
+                sim::CameraView{view.pan_rad, view.tilt_rad, view.zoom_position, clock->now_s()},
+                ptu_now->pan_rad, ptu_now->tilt_rad);
+            const geom::Ray3 ray = geom::camera_ray_in_ldv(truth.rig_extrinsics(),
+                                                           truth.intrinsics(view.zoom_position),
+                                                           view.pan_rad, view.tilt_rad, dest);
+            const Eigen::Vector3d o_w = truth.to_world(ray.origin);
+            const Eigen::Vector3d d_w =
+                (truth.to_world(ray.origin + ray.direction) - o_w).normalized();
+            const auto dest_hit = world->cast_ray(o_w, d_w, clock->now_s(), false);
+            const bool jump = before.hit.hit && dest_hit &&
+                              std::abs((before.hit.point_world - o_w).norm() - dest_hit->t) > 1.0;
+            control::PointingRequest req;
+            req.camera = cam;
+            req.destination_px = dest;
+            req.range_guess_m = last_range;
+            req.near_m = 2.0;
+            req.far_m = 150.0;
+            const auto out = use_paper ? control::point_paper(plant, calib, *clock, req)
+                                       : control::point_model(plant, calib, *clock, req);
+            const auto p_after = d.ptu->position();
+            const auto after = truth.spot(
+                sim::CameraView{view.pan_rad, view.tilt_rad, view.zoom_position, clock->now_s()},
+                p_after->pan_rad, p_after->tilt_rad);
+            const double err = after.visible ? (after.pixel - dest).norm() : 1e9;
+            MethodStats& st = use_paper ? paper : ours;
+            const double tol = use_paper ? 2.0 : 1.0;
+            const bool ok = out.converged && err <= tol + 0.5;
+            ++st.runs;
+            st.success += ok;
+            st.jump_runs += jump;
+            st.jump_success += jump && ok;
+            st.iterations.push_back(out.iterations);
+            st.final_error_px.push_back(std::min(err, 1e3));
+            st.device_time_s.push_back(out.device_time_s);
+            if (out.spot)
+              last_range = (out.spot->point_in_ldv - calib.extrinsics.camera_t_in_ldv_m).norm();
+            runs.push_back({{"scene", scene},
+                            {"method", use_paper ? "paper" : "model"},
+                            {"destination_px", {dest.x(), dest.y()}},
+                            {"depth_jump", jump},
+                            {"converged", out.converged},
+                            {"iterations", out.iterations},
+                            {"final_error_px_truth", std::min(err, 1e3)},
+                            {"device_time_s", out.device_time_s},
+                            {"note", out.note},
+                            {"status", out.status.to_string()}});
+          }
+        }
+        auto report = [&](const std::string& p, const MethodStats& s) {
+          r.metric(p + "_success_rate", s.runs ? double(s.success) / s.runs : 0);
+          r.metric(p + "_median_iterations", median(s.iterations));
+          r.metric(p + "_p99_final_error_px", percentile(s.final_error_px, 0.99));
+          r.metric(p + "_median_final_error_px", median(s.final_error_px));
+          r.metric(p + "_median_device_time_s", median(s.device_time_s));
+          r.metric(p + "_runs", s.runs);
+          r.metric(p + "_depth_jump_runs", s.jump_runs);
+          r.metric(p + "_depth_jump_success_rate",
+                   s.jump_runs ? double(s.jump_success) / s.jump_runs : 0);
+          char b[256];
+          std::snprintf(
+              b, sizeof b, "| %s | %d | %.1f %% | %.0f | %.2f | %.2f | %.2f | %d (%.0f %% ok) |\n",
+              p.c_str(), s.runs, s.runs ? 100.0 * s.success / s.runs : 0.0, median(s.iterations),
+              median(s.final_error_px), percentile(s.final_error_px, 0.99), median(s.device_time_s),
+              s.jump_runs, s.jump_runs ? 100.0 * s.jump_success / s.jump_runs : 0.0);
+          text << b;
+        };
+        text << "Laser pointing on the simulated corridor and lab (f = " << o->focal_px
+             << " px; truth final error)\n\n| method | runs | success | median iterations | median "
+                "error px | "
+                "p99 error px | median device time s | depth jumps "
+                "|\n|---|---|---|---|---|---|---|---|\n";
+        report("ours", ours);
+        report("paper", paper);
+        r.target("ours_success_rate", ">= 0.99");
+        r.target("ours_median_iterations", "<= 3");
+        r.target("ours_p99_final_error_px", "<= 1");
+        r.details["runs"] = runs;
+        r.details["calibration"] = "scene rig (dev only)";
+        r.text = text.str();
+        return r.print(ctx);
+      };
+    });
+
+}  // namespace
+#endif
