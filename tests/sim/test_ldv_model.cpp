@@ -184,8 +184,8 @@ TEST(LdvSecondaryPeaks, WeakerThanTheMainPeakAndSeeded) {
       EXPECT_GE(k.relative_q, p.secondary_min_relative_q);
       EXPECT_LE(k.relative_q, p.secondary_max_relative_q);
     }
-    if (!peaks.empty()) {
-      ++with_peaks;
+    if (!peaks.empty()) ++with_peaks;
+    if (peaks.size() == 1) {  // two peaks may overlap; check the shape of a lone one
       // The level has a local maximum near the secondary peak, below the main peak.
       const double best = true_best_focus_step(30);
       const SurfaceOptics o = untreated();
