@@ -131,7 +131,6 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   const auto ray_for = [&](const Eigen::Vector2d& px) {
     return geom::camera_ray_in_ldv(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad, px);
   };
-  const geom::Ray3 dest_ray = ray_for(req.destination_px);
   double lo = req.near_m, hi = req.far_m;
   double range = req.range_guess_m.value_or(std::sqrt(req.near_m * req.far_m));
   range = std::clamp(range, lo, hi);
