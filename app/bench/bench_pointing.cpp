@@ -45,20 +45,6 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * v.size())) - 1)];
 }
 
-// Development calibration from the scene's true rig (the bench may read truth; the engine code
-// only sees the RigCalibration).
-geom::RigCalibration dev_calibration(const sim::World& w) {
-  geom::RigCalibration c;
-  c.extrinsics = w.rig_extrinsics();
-  std::vector<geom::ZoomIntrinsics> z;
-  for (int zoom = 0; zoom <= 16384; zoom += 1024)
-    z.push_back({zoom, w.intrinsics_at_zoom(zoom), 0});
-  c.intrinsics = geom::ZoomIntrinsicsTable(z);
-  c.ptu_resolution_rad = w.scene().ptu.resolution_rad;
-  c.source = "scene rig (dev only)";
-  return c;
-}
-
 struct MethodStats {
   int runs = 0, success = 0;
   std::vector<double> iterations, final_error_px, device_time_s;
@@ -94,7 +80,7 @@ LDV_REGISTER_COMMAND(
           int zoom = 0;
           while (zoom < 16384 && world->focal_px_at_zoom(zoom) < o->focal_px) zoom += 64;
           if (!d.camera->set_zoom(zoom).ok()) return 1;
-          const auto calib = dev_calibration(*world);
+          const auto calib = sim::dev_calibration_from_scene(*world);
           control::SafetyInterlock interlock(calib.extrinsics);
           control::DevicePlant plant(d, interlock, 0.5);
           (void)d.ldv->set_laser(true);

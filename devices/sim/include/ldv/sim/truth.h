@@ -11,6 +11,7 @@
 
 #include "ldv/geometry/camera_model.h"
 #include "ldv/geometry/rig.h"
+#include "ldv/geometry/rig_calibration.h"
 #include "ldv/sim/render.h"
 #include "ldv/sim/world.h"
 
@@ -63,5 +64,20 @@ class Truth {
  private:
   std::shared_ptr<const World> world_;
 };
+
+// A calibration copied from the scene's true rig and camera, for development until a calibration
+// file exists (issue #5 allows it; labelled "scene rig (dev only)"). The engine then sees only this
+// RigCalibration, never the World.
+inline geom::RigCalibration dev_calibration_from_scene(const World& world) {
+  geom::RigCalibration c;
+  c.extrinsics = world.rig_extrinsics();
+  std::vector<geom::ZoomIntrinsics> table;
+  for (int zoom = 0; zoom <= 16384; zoom += 1024)
+    table.push_back({zoom, world.intrinsics_at_zoom(zoom), 0});
+  c.intrinsics = geom::ZoomIntrinsicsTable(table);
+  c.ptu_resolution_rad = world.scene().ptu.resolution_rad;
+  c.source = "scene rig (dev only)";
+  return c;
+}
 
 }  // namespace ldv::sim
