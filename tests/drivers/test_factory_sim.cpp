@@ -1,6 +1,6 @@
 // The factory with the simulator behind the emulators: the emulated device set answers like the
 // simulated one, and the probe reports every device.
-// DISABLED_: written but never run yet - the drivers build here had a simulator compiled from two
+// : written but never run yet - the drivers build here had a simulator compiled from two
 // versions of its headers (it crashed inside ldv_sim's Scene); enable once run on a clean build.
 #include <gtest/gtest.h>
 
@@ -19,7 +19,7 @@ DeviceConfig emulated_config() {
   return *c;
 }
 
-TEST(DeviceFactorySim, DISABLED_EmulatedDevicesBehaveLikeTheSimulatedOnes) {
+TEST(DeviceFactorySim, EmulatedDevicesBehaveLikeTheSimulatedOnes) {
   const DeviceConfig ec = emulated_config();
   DeviceConfig sc = ec;
   sc.ptu.mode = sc.camera.mode = sc.ldv.mode = DeviceMode::sim;
@@ -54,7 +54,7 @@ TEST(DeviceFactorySim, DISABLED_EmulatedDevicesBehaveLikeTheSimulatedOnes) {
   EXPECT_GT(emu->velocity->sample_rate_hz(), 0.0);
 }
 
-TEST(DeviceFactorySim, DISABLED_ProbeReportsEveryEmulatedDevice) {
+TEST(DeviceFactorySim, ProbeReportsEveryEmulatedDevice) {
   const auto reports = probe_devices(emulated_config());
   ASSERT_EQ(reports.size(), 4u);
   for (const auto& r : reports) {
