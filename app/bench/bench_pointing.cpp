@@ -45,6 +45,18 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * v.size())) - 1)];
 }
 
+nlohmann::json history_json(const control::PointingOutcome& out) {
+  nlohmann::json h = nlohmann::json::array();
+  for (const auto& it : out.history)
+    h.push_back({{"ptu_deg", {geom::rad_to_deg(it.ptu.pan_rad), geom::rad_to_deg(it.ptu.tilt_rad)}},
+                 {"aim_range_m", it.aim_range_m},
+                 {"spot_px",
+                  it.spot_px ? nlohmann::json{it.spot_px->x(), it.spot_px->y()} : nlohmann::json()},
+                 {"distance_m", it.distance_m ? nlohmann::json(*it.distance_m) : nlohmann::json()},
+                 {"error_px", it.error_px}});
+  return h;
+}
+
 struct MethodStats {
   int runs = 0, success = 0;
   std::vector<double> iterations, final_error_px, device_time_s;
@@ -82,7 +94,7 @@ LDV_REGISTER_COMMAND(
           if (!d.camera->set_zoom(zoom).ok()) return 1;
           const auto calib = sim::dev_calibration_from_scene(*world);
           control::SafetyInterlock interlock(calib.extrinsics);
-          control::DevicePlant plant(d, interlock, 0.5);
+          control::DevicePlant plant(d, interlock, 0.5, calib.focus);
           (void)d.ldv->set_laser(true);
           const auto pos = d.camera->position();
           control::CameraPose cam{pos->pan_rad, pos->tilt_rad,
@@ -125,7 +137,7 @@ LDV_REGISTER_COMMAND(
             req.destination_px = dest;
             req.range_guess_m = last_range;
             req.near_m = 2.0;
-            req.far_m = 150.0;
+            req.far_m = 250.0;  // the lab's back wall is at ~172 m
             const auto out = use_paper ? control::point_paper(plant, calib, *clock, req)
                                        : control::point_model(plant, calib, *clock, req);
             const auto p_after = d.ptu->position();
@@ -154,6 +166,7 @@ LDV_REGISTER_COMMAND(
                             {"final_error_px_truth", std::min(err, 1e3)},
                             {"device_time_s", out.device_time_s},
                             {"note", out.note},
+                            {"history", history_json(out)},
                             {"status", out.status.to_string()}});
           }
         }

@@ -11,8 +11,8 @@ namespace ldv::control {
 
 // ---------------------------------------------------------------------------------------------
 DevicePlant::DevicePlant(const DeviceSet& devices, const SafetyInterlock& interlock,
-                         double ptu_speed_rad_s)
-    : devices_(devices), interlock_(interlock), speed_(ptu_speed_rad_s) {
+                         double ptu_speed_rad_s, std::optional<geom::FocusLaw> focus_law)
+    : devices_(devices), interlock_(interlock), speed_(ptu_speed_rad_s), focus_law_(focus_law) {
   if (devices_.ptu) {
     if (auto lim = devices_.ptu->limits(); lim)
       resolution_ = {lim->pan_resolution_rad, lim->tilt_resolution_rad};
@@ -22,6 +22,12 @@ DevicePlant::DevicePlant(const DeviceSet& devices, const SafetyInterlock& interl
 Status DevicePlant::move_ptu(geom::PanTilt target, std::stop_token stop) {
   if (!devices_.ptu) return {StatusCode::disconnected, "no PTU"};
   return move_ptu_safely(*devices_.ptu, interlock_, target, speed_, stop);
+}
+
+void DevicePlant::expect_spot_at_range(double range_m) {
+  if (!focus_law_ || !devices_.ldv || !(range_m > 0)) return;
+  const int step = static_cast<int>(std::lround(focus_law_->step_for_distance(range_m)));
+  (void)devices_.ldv->set_focus_step(step);  // best effort: a failed command only blurs the spot
 }
 
 Result<geom::PanTilt> DevicePlant::ptu_position() {
@@ -65,7 +71,7 @@ Engine::Engine(DeviceSet devices, geom::RigCalibration calibration, EngineOption
       calib_(std::move(calibration)),
       o_(options),
       interlock_(calib_.extrinsics, o_.interlock),
-      plant_(devices_, interlock_, o_.ptu_speed_rad_s) {
+      plant_(devices_, interlock_, o_.ptu_speed_rad_s, calib_.focus) {
   state_.mission_phase = "idle";
   snapshot_.store(std::make_shared<const Snapshot>(state_));
   log("info", "engine ready; calibration: " + calib_.source);

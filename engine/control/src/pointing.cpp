@@ -138,6 +138,12 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   auto hint = plant.ptu_position();
   PanTilt current = hint ? *hint : PanTilt{};
   int lost = 0;
+  struct ErrorSample {
+    double inv_range;  // 1 / aimed range
+    double along_px;   // signed spot error along the epipolar line (+: beyond the aim point)
+  };
+  std::optional<ErrorSample> short_side, long_side, previous;
+  int last_side = 0;
   auto done = [&](Status s, std::string note) {
     out.status = std::move(s);
     out.note = std::move(note);
@@ -156,6 +162,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     const PanTilt cmd = best_quantised(rig, cam, inv->ptu, plant.ptu_resolution(), z, aim_px);
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
     out.iterations = it;
+    plant.expect_spot_at_range(target.norm());
     auto obs = observe(plant, rig, cam, req, opt.spot_retries, stop);
     if (!obs) return done(obs.status(), "observation failed");
     current = obs->ptu;
@@ -191,15 +198,44 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       if (a && b && pred && (*b - *a).norm() > 1e-9)
         along = (*obs->spot - *pred).dot((*b - *a).normalized());
     }
-    if (along > 0)
+    // Bracket the destination's range: a beam aimed short of the surface lands beyond the aim
+    // point (along > 0), one aimed past it lands in front.
+    const double inv_range = 1.0 / range;
+    if (along > 0) {
       lo = std::max(lo, range);
-    else
+      short_side = {inv_range, along};
+    } else {
       hi = std::min(hi, range);
-    // New range from the surface the spot landed on (fronto-parallel locally).
+      long_side = {inv_range, along};
+    }
+    // Next range. First from the surface the spot landed on, taken as fronto-parallel; once two
+    // ranges have been tried, by the secant (or, when they bracket the destination, Illinois
+    // false position) on the along-line error in 1/range, which is nearly linear for a plane and
+    // so converges in a few steps on slanted walls where the fronto-parallel guess creeps.
     const double z_hit = (obs->tri->point_in_ldv - aim_ray.origin).dot(axis);
     double next = range_for_depth(aim_ray, axis, z_hit);
-    const bool consistent = std::abs(next - range) < 0.003 * range;
+    const auto root = [](const ErrorSample& a, const ErrorSample& b) -> std::optional<double> {
+      if (std::abs(a.along_px - b.along_px) < 1e-9) return std::nullopt;
+      const double inv =
+          a.inv_range - a.along_px * (b.inv_range - a.inv_range) / (b.along_px - a.along_px);
+      if (!(inv > 0)) return std::nullopt;
+      return 1.0 / inv;
+    };
+    std::optional<double> refined;
+    if (short_side && long_side) {
+      // Illinois: when the same end moved twice in a row, halve the other end's error so false
+      // position does not stall on a curved error.
+      if (along > 0 ? last_side > 0 : last_side < 0)
+        (along > 0 ? long_side : short_side)->along_px *= 0.5;
+      refined = root(*short_side, *long_side);
+    } else if (previous) {
+      refined = root(*previous, {inv_range, along});
+    }
+    last_side = along > 0 ? 1 : -1;
+    previous = ErrorSample{inv_range, along};
+    if (refined && *refined > lo && *refined < hi) next = *refined;
     if (!(next > lo && next < hi)) next = inverse_middle(lo, hi);
+    const bool consistent = std::abs(next - range) < 0.003 * range;
     if (consistent) {
       // The range is right; what is left is calibration error (or PTU quantisation): shift the
       // aim pixel by the residual.
@@ -229,6 +265,7 @@ PointingOutcome point_paper(PointingPlant& plant, const geom::RigCalibration& ca
     return out;
   };
   // P_i(0): the current spot, which has a distance.
+  if (req.range_guess_m) plant.expect_spot_at_range(*req.range_guess_m);
   auto obs = observe(plant, rig, cam, req, 1, stop);
   if (!obs) return done(obs.status(), "observation failed");
   record(out, *obs, 0.0, req.destination_px);
@@ -268,6 +305,7 @@ PointingOutcome point_paper(PointingPlant& plant, const geom::RigCalibration& ca
     const PanTilt cmd{obs->ptu.pan_rad + step(0), obs->ptu.tilt_rad + step(1)};
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
     out.iterations = it;
+    plant.expect_spot_at_range(obs->tri->distance_m);
     auto next = observe(plant, rig, cam, req, 1, stop);
     if (!next) return done(next.status(), "observation failed");
     record(out, *next, 0.0, req.destination_px);

@@ -38,12 +38,14 @@ struct EngineOptions {
 // found by laser on/off differencing along the epipolar segment (ldv_vision).
 class DevicePlant final : public PointingPlant {
  public:
-  DevicePlant(const DeviceSet& devices, const SafetyInterlock& interlock, double ptu_speed_rad_s);
+  DevicePlant(const DeviceSet& devices, const SafetyInterlock& interlock, double ptu_speed_rad_s,
+              std::optional<geom::FocusLaw> focus_law = std::nullopt);
   Status move_ptu(geom::PanTilt target, std::stop_token stop) override;
   Result<geom::PanTilt> ptu_position() override;
   geom::PanTilt ptu_resolution() const override { return resolution_; }
   Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
                                     std::stop_token stop) override;
+  void expect_spot_at_range(double range_m) override;
   // The last laser-on frame the detector looked at.
   const cv::Mat& last_frame() const { return last_on_; }
 
@@ -52,6 +54,7 @@ class DevicePlant final : public PointingPlant {
   const SafetyInterlock& interlock_;
   double speed_;
   geom::PanTilt resolution_;
+  std::optional<geom::FocusLaw> focus_law_;
   cv::Mat last_on_;
 };
 
