@@ -159,31 +159,86 @@ TEST(LdvVelocity, ClipsAtTenVolts) {
   EXPECT_EQ(lo, -10.0f);
 }
 
-TEST(LdvVelocity, NoiseFloorFollowsTheLevel) {
-  // No talker: the output is the LDV's noise. Retro tape at full level vs an untreated wall.
-  auto noise_rms = [](const Eigen::Vector3d& target, double* level_out) {
-    Rig r = make_rig(4, false);
+// Power of x in [f1, f2] (Welch: 4096-sample Hann segments, half overlap), one-sided.
+double band_power(const std::vector<float>& x, double fs, double f1, double f2) {
+  const std::size_t n = 4096;
+  std::vector<double> w(n);
+  double w2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    w[i] = 0.5 - 0.5 * std::cos(2 * M_PI * i / n);
+    w2 += w[i] * w[i];
+  }
+  const auto k1 = static_cast<std::size_t>(std::ceil(f1 * n / fs));
+  const auto k2 = static_cast<std::size_t>(std::floor(f2 * n / fs));
+  double acc = 0;
+  int segments = 0;
+  for (std::size_t s = 0; s + n <= x.size(); s += n / 2, ++segments) {
+    for (std::size_t k = k1; k <= k2; ++k) {
+      double re = 0, im = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double a = 2 * M_PI * double(k * i % n) / n;
+        re += w[i] * x[s + i] * std::cos(a);
+        im -= w[i] * x[s + i] * std::sin(a);
+      }
+      acc += 2.0 * (re * re + im * im) / (double(n) * w2);
+    }
+  }
+  return acc / std::max(segments, 1);
+}
+
+TEST(LdvVelocity, NoiseFloorIsAnInBandFigureThatFollowsTheLevel) {
+  // No talker, no speckle events: the output is the LDV's floor plus the sound card's noise.
+  // The paper's figures are in-band RMS totals over its 300-3000 Hz voice band (sim_ldv.h).
+  LevelModelParams quiet_events;
+  quiet_events.spike_rate_at_zero_level_hz = 0.0;
+  quiet_events.moving_events_per_diameter = 0.0;
+  struct Floor {
+    double level = 0, inband = 0, low = 0, high = 0;
+  };
+  auto measure = [&](const Eigen::Vector3d& target) {
+    Rig r = make_rig(4, false, quiet_events);
     point(r, target);
     const auto t = ldv_truth(*r.ldv);
     EXPECT_TRUE(r.ldv->set_focus_step(static_cast<int>(std::lround(t->best_focus_step))).ok());
-    *level_out = ldv_truth(*r.ldv)->true_level;
+    Floor f;
+    f.level = ldv_truth(*r.ldv)->true_level;
     auto src = make_sim_velocity_source(r.world, r.clock, r.ldv, 4);
     r.clock->sleep_until(1.0);
-    auto v = read_all(*src, 48000, 4800);
-    // Median absolute value: robust to the speckle spikes of the weak return.
-    for (float& x : v) x = std::abs(x);
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2] / 0.6745 * 1e-3;  // sigma in m/s at 1 mm/s/V
+    auto v = read_all(*src, 20480, 4096);
+    for (float& x : v) x *= 1e-3f;  // m/s at 1 mm/s/V
+    f.inband = std::sqrt(band_power(v, 48000, 300, 3000));
+    f.low = band_power(v, 48000, 300, 600);
+    f.high = band_power(v, 48000, 2400, 3000);
+    return f;
   };
-  double level_retro = 0, level_wall = 0;
-  const double retro = noise_rms(target_centre(30, -8), &level_retro);
-  const double wall = noise_rms(target_centre(30, 8), &level_wall);
   const LevelModelParams p;
-  const double per_sample = std::sqrt(24000.0);
-  EXPECT_GT(level_retro, 500);
-  EXPECT_NEAR(retro, velocity_noise_density(level_retro, 1, p) * per_sample, 0.1 * retro);
-  EXPECT_NEAR(wall, velocity_noise_density(level_wall, 1, p) * per_sample, 0.1 * wall);
-  EXPECT_GT(wall / retro, 10.0) << "levels " << level_retro << " vs " << level_wall;
+  EXPECT_NEAR(velocity_noise_inband_rms(512, 1, p), 0.02e-6, 0.002e-6) << "paper: 0.02 um/s";
+  // The sound card's white noise, in band, at 1 mm/s/V.
+  const double adc = p.adc_noise_v_rthz * 1e-3 * std::sqrt(2700.0);
+  const Floor retro = measure(target_centre(30, -8));
+  const Floor wall = measure(target_centre(30, 8));
+  EXPECT_GT(retro.level, 500);
+  const double retro_model = std::hypot(velocity_noise_inband_rms(retro.level, 1, p), adc);
+  EXPECT_NEAR(retro.inband, retro_model, 0.15 * retro_model);
+  const double wall_model = std::hypot(velocity_noise_inband_rms(wall.level, 1, p), adc);
+  EXPECT_NEAR(wall.inband, wall_model, 0.15 * wall_model) << "level " << wall.level;
+  EXPECT_GT(wall.level, 10);
+  EXPECT_LT(wall.level, 25);
+  EXPECT_GT(wall.inband, 0.5e-6) << "paper: on the order of 1 um/s untreated";
+  EXPECT_LT(wall.inband, 2.0e-6);
+  EXPECT_GT(wall.inband / retro.inband, 5.0);
+  // FM-discriminator spectrum, density ~ f: power in 2400-3000 Hz over 300-600 Hz is
+  // (3000^3 - 2400^3) / (600^3 - 300^3) = 70 (a white floor would give 2).
+  EXPECT_NEAR(wall.high / wall.low, 70.0, 20.0);
+  // The density helper agrees with that shape and with the in-band figure.
+  const double d1 = velocity_noise_density_at(500, wall.level, 1, p);
+  const double d2 = velocity_noise_density_at(2000, wall.level, 1, p);
+  EXPECT_NEAR(d2 / d1, 4.0, 0.1);
+  double integral = 0;
+  for (double f = 300.5; f < 3000; f += 1.0)
+    integral += std::pow(velocity_noise_density_at(f, wall.level, 1, p), 2);
+  EXPECT_NEAR(std::sqrt(integral), velocity_noise_inband_rms(wall.level, 1, p),
+              0.01 * velocity_noise_inband_rms(wall.level, 1, p));
 }
 
 TEST(LdvVelocity, SpeckleEventsWhenTheSpotMovesAndAtLowLevel) {

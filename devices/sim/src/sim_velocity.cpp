@@ -1,19 +1,27 @@
 // The simulated LDV velocity output, as the host's sound card receives it.
 //
-// Signal chain per sample (NOTES 5):
+// Signal chain per sample (NOTES 5; the model and its numbers: docs/scene-format.md, "Velocity
+// output"):
 //   pressure at the spot  p(t) = sum over talkers  p_1m(t - r/c) / r  + noise sources the same way
 //                         (p_1m: the speech clip at unit active RMS times 20 uPa 10^(L/20), i.e.
 //                         20 mPa at 60 dB SPL; r from the mouth to the spot, c = 343 m/s)
 //   surface velocity      v_n = sum of resonant modes (2nd-order band-pass, peak gain `gain` in
-//                         (m/s)/Pa at f0, quality q) + mobility_m_s_per_pa * p   (scene's numbers)
+//                         (m/s)/Pa at f0, quality q) + mobility_m_s_per_pa * p   (scene's numbers).
+//                         A mode below the speech band is a panel's fundamental: above it the
+//                         band-pass falls as gain f0 / (q f), the mass law 2 / (2 pi f m_s) of a
+//                         panel of surface mass m_s under the doubled (blocked) pressure 2p,
+//                         when gain = 2 q / (2 pi f0 m_s); the scenes' numbers are derived so.
 //   along the beam        v = v_n * |cos incidence| (the LDV sees the projection on its axis)
-//   LDV noise floor       white, density velocity_noise_density(level, range): 0.02 um/s/sqrt(Hz)
-//                         at full level on retro tape, ~1 um/s/sqrt(Hz) at the levels untreated
-//                         surfaces give at 30 m (11-21); level = the true level at the spot
+//   LDV noise floor       in-band RMS over 300-3000 Hz velocity_noise_density(level, range):
+//                         0.02 um/s at full level on retro tape, ~0.7-1.3 um/s at the levels
+//                         untreated surfaces give at 30 m (11-21); level = the true level at the
+//                         spot. Spectrum of an FM discriminator above threshold: density rising
+//                         as f (first difference of white noise), see sim_ldv.h
 //   speckle events        spikes (a speckle phase jump of up to 2 pi moves the measured
 //                         displacement by lambda / (4 pi) * dphi, within 0.05-0.3 ms) and dropouts
-//                         (0.5-5 ms of the no-signal hiss), at a rate that rises at low level and
-//                         while the spot moves (a new speckle every spot diameter)
+//                         (0.5-5 ms of the no-signal hiss: white, the in-band figure at level 0),
+//                         at a rate that rises at low level and while the spot moves (a new
+//                         speckle every spot diameter)
 //   volts                 v / range + ADC noise, clipped at +-10 V.
 // The beam, people and level are sampled once per millisecond tick aligned to the absolute sample
 // index, and all randomness is hashed from (seed, sample or tick index), so the output does not
@@ -167,9 +175,13 @@ class SimVelocitySource final : public VelocitySource {
     next.level = laser ? true_level_for_hit(hit, step, seed_, params_) : 0.0;
     const double range_mm = ldv_ ? ldv_->range_mm_s_per_v() : 1.0;
     next.range_m_s_per_v = range_mm * 1e-3;
-    const double per_sample = std::sqrt(0.5 * rate_hz_);  // white noise up to Nyquist
-    next.sigma_v = velocity_noise_density(next.level, range_mm, params_) * per_sample;
-    next.sigma_no_signal = velocity_noise_density(0.0, range_mm, params_) * per_sample;
+    // Floor: first difference of white noise of this sigma (in-band RMS as documented above).
+    next.sigma_v = velocity_noise_white_sigma(
+        velocity_noise_inband_rms(next.level, range_mm, params_), rate_hz_);
+    // Dropout hiss: white, with the level-0 in-band figure in 300-3000 Hz.
+    const double white_per_sample =
+        std::sqrt(0.5 * rate_hz_ / (kVelocityNoiseBandHighHz - kVelocityNoiseBandLowHz));
+    next.sigma_no_signal = velocity_noise_inband_rms(0.0, range_mm, params_) * white_per_sample;
     next.mouths = mouths_at(*world_, t);
 
     // Spot speed over the last tick; a jump to another surface is a dropout of its own.
@@ -226,7 +238,10 @@ class SimVelocitySource final : public VelocitySource {
     if (index >= event_start_ && index < event_end_ && event_dropout_) {
       v = tick_.sigma_no_signal * n;  // no carrier: the demodulator outputs hiss
     } else {
-      v += tick_.sigma_v * n;
+      // Flat displacement noise -> velocity density ~ f: w[n] - w[n-1], w hashed per index.
+      const double n_prev =
+          index > 0 ? hash_normal(hash_combine(seed_ ^ 0x7015eULL, index - 1)) : 0.0;
+      v += tick_.sigma_v * (n - n_prev);
     }
     if (spike_len_ > 0 && index >= spike_start_ && index < spike_start_ + spike_len_) {
       // Raised-cosine velocity pulse whose integral is the displacement jump.
@@ -264,6 +279,37 @@ class SimVelocitySource final : public VelocitySource {
 };
 
 }  // namespace
+
+namespace {
+
+// Integral of 4 sin^2(pi f / fs) over [f1, f2]: the in-band power gain of a first difference
+// per unit one-sided density of its input, times fs / 2.
+double difference_band_gain(double f1, double f2, double fs) {
+  return 2.0 * ((f2 - f1) -
+                fs / (2.0 * kPi) * (std::sin(2.0 * kPi * f2 / fs) - std::sin(2.0 * kPi * f1 / fs)));
+}
+
+}  // namespace
+
+double velocity_noise_inband_rms(double level, double range_mm_s_per_v,
+                                 const LevelModelParams& params) {
+  return velocity_noise_density(level, range_mm_s_per_v, params);
+}
+
+double velocity_noise_white_sigma(double inband_rms_m_s, double sample_rate_hz) {
+  const double f2 = std::min(kVelocityNoiseBandHighHz, 0.5 * sample_rate_hz);
+  const double g = difference_band_gain(kVelocityNoiseBandLowHz, f2, sample_rate_hz);
+  // P_band = (2 s^2 / fs) * g  ->  s = rms / sqrt(2 g / fs)
+  return g > 0.0 ? inband_rms_m_s / std::sqrt(2.0 * g / sample_rate_hz) : 0.0;
+}
+
+double velocity_noise_density_at(double f_hz, double level, double range_mm_s_per_v,
+                                 const LevelModelParams& params, double sample_rate_hz) {
+  const double s = velocity_noise_white_sigma(
+      velocity_noise_inband_rms(level, range_mm_s_per_v, params), sample_rate_hz);
+  return s * std::sqrt(2.0 / sample_rate_hz) * 2.0 *
+         std::abs(std::sin(kPi * f_hz / sample_rate_hz));
+}
 
 std::shared_ptr<VelocitySource> make_sim_velocity_source(std::shared_ptr<World> world,
                                                          std::shared_ptr<Clock> clock,

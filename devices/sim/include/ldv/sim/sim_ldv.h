@@ -37,6 +37,30 @@ std::shared_ptr<VelocitySource> make_sim_velocity_source(std::shared_ptr<World> 
                                                          std::uint64_t seed,
                                                          double sample_rate_hz = 48000);
 
+// ---- velocity noise floor (docs/scene-format.md, "Velocity output") -------------------------
+//
+// The paper's figures (0.02 um/s on retro tape, "on the order of 1.0 um/s" untreated, 1 mm/s/V
+// range) are read as in-band RMS totals over its voice band, 300-3000 Hz ("basic frequency
+// range from 300 to 3000 Hz"), not as densities: velocity_noise_density() of ldv_model.h gives
+// that in-band figure in m/s at a level. Its spectrum is the FM discriminator's (the velocity
+// decoder demodulates the Doppler carrier): white phase noise on the carrier, i.e. a flat
+// displacement noise, so the velocity density rises in proportion to f (a first difference of
+// white noise at the sample rate: 2 sin(pi f / fs), which also rolls it off near Nyquist).
+constexpr double kVelocityNoiseBandLowHz = 300.0;
+constexpr double kVelocityNoiseBandHighHz = 3000.0;
+
+// RMS of the LDV's velocity noise floor over 300-3000 Hz (m/s) at this level and range; the
+// sound card's ADC noise is not included.
+double velocity_noise_inband_rms(double level, double range_mm_s_per_v,
+                                 const LevelModelParams& params);
+// One-sided amplitude spectral density of that floor at f_hz (m/s per sqrt(Hz)) for a stream
+// sampled at sample_rate_hz.
+double velocity_noise_density_at(double f_hz, double level, double range_mm_s_per_v,
+                                 const LevelModelParams& params, double sample_rate_hz = 48000);
+// Per-sample standard deviation of the white sequence w whose first difference w[n] - w[n-1] is
+// the floor (so the floor's per-sample RMS is sqrt(2) times this).
+double velocity_noise_white_sigma(double inband_rms_m_s, double sample_rate_hz = 48000);
+
 // ---- truth (tests and benchmarks only) ------------------------------------------------------
 
 struct LdvTruth {
