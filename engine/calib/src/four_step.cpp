@@ -100,9 +100,14 @@ BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
   x << design.camera_t_in_ldv_m, design.ptu_t_in_ldv_m;
   Eigen::MatrixXd a;
   Eigen::VectorXd b;
-  // One pass of steps 2-4 is the paper's; the pass is repeated (each still linear) because a
-  // camera that is not perfectly adjusted biases step 2, and step 4 alone cannot undo that.
+  // One pass of steps 2-4 is the paper's. A camera that is not perfectly adjusted biases step 2,
+  // and step 4 alone cannot undo that, so the pass is repeated (each still linear) until the
+  // estimate stops moving: the sub-steps are block coordinate descent on one least-squares
+  // problem, and R_C0 and T_C are strongly coupled, so a handful of passes leaves it far from
+  // that problem's minimum (session 1's 5 passes left 23 mrad on the home beam).
   for (int pass = 0; pass < passes; ++pass) {
+    const Eigen::Matrix<double, 6, 1> x_before = x;
+    const Eigen::Matrix3d r_before = r_c0;
     build(rows, r_c0, &a, &b);
     // Step 2: T_Cx, T_Cz, T_Ux as the paper does (T_Uz stays as designed: with d_U eliminated by
     // the pre-measured lens-to-mirror distance it is nearly unobservable here).
@@ -128,6 +133,10 @@ BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
       r_c0 = geom::rotation_from_axis_angle<double>(delta) * r_c0;
       if (delta.norm() < 1e-12) break;
     }
+    res.passes = pass + 1;
+    const double moved_m = (x - x_before).norm();
+    const double turned_rad = Eigen::AngleAxisd(r_c0 * r_before.transpose()).angle();
+    if (moved_m < 1e-9 && turned_rad < 1e-9) break;
   }
 
   res.rig = design;

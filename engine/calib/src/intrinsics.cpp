@@ -7,6 +7,8 @@
 namespace ldv::calib {
 namespace {
 
+constexpr double kNoDistortionAboveFocalPx = 8000.0;
+
 cv::Mat camera_matrix(const geom::Intrinsics& k) {
   return (cv::Mat_<double>(3, 3) << k.fx_px, 0, k.cx_px, 0, k.fy_px, k.cy_px, 0, 0, 1);
 }
@@ -47,7 +49,8 @@ BoardDetection detect_board(const cv::Mat& image, const BoardSpec& board) {
 
 ZoomCalibration calibrate_zoom(int zoom_position,
                                const std::vector<std::vector<cv::Point2f>>& views,
-                               const BoardSpec& board, cv::Size image_size) {
+                               const BoardSpec& board, cv::Size image_size,
+                               const geom::Intrinsics* principal_point_from) {
   ZoomCalibration out;
   out.entry.zoom_position = zoom_position;
   out.views = static_cast<int>(views.size());
@@ -67,8 +70,27 @@ ZoomCalibration calibrate_zoom(int zoom_position,
   }
   cv::Mat k, d;
   std::vector<cv::Mat> rvecs, tvecs;
-  const int flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
-  const double rms = cv::calibrateCamera(objs, views, image_size, k, d, rvecs, tvecs, flags);
+  // One radial term: a PTZ zoom lens's k2 is small and, from a few board views, mostly fits the
+  // corner noise (session 1's free k2 came out 40-1000x too large and dragged the principal point).
+  int flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3;
+  double rms = cv::calibrateCamera(objs, views, image_size, k, d, rvecs, tvecs, flags);
+  if (principal_point_from) {
+    const double f = k.at<double>(0, 0);
+    k = camera_matrix(*principal_point_from);
+    k.at<double>(0, 0) = f;
+    k.at<double>(1, 1) = f;
+    d = cv::Mat::zeros(1, 5, CV_64F);
+    flags |= cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_PRINCIPAL_POINT;
+    rms = cv::calibrateCamera(objs, views, image_size, k, d, rvecs, tvecs, flags);
+  }
+  // At long focal lengths the views are nearly orthographic and radial distortion (which fades
+  // roughly as 1/f on a zoom lens) is both tiny and poorly separable from the focal length and
+  // the principal point: hold it at zero there.
+  if (k.at<double>(0, 0) > kNoDistortionAboveFocalPx) {
+    d = cv::Mat::zeros(1, 5, CV_64F);
+    rms = cv::calibrateCamera(objs, views, image_size, k, d, rvecs, tvecs,
+                              flags | cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K1);
+  }
   out.entry.intrinsics.fx_px = k.at<double>(0, 0);
   out.entry.intrinsics.fy_px = k.at<double>(1, 1);
   out.entry.intrinsics.cx_px = k.at<double>(0, 2);

@@ -250,11 +250,20 @@ Status CalibrationWizard::next() {
       }
       std::vector<geom::ZoomIntrinsics> entries;
       zoom_results_.clear();
-      for (int z : config_.zooms) {
+      // Widest first: zooms more than twice its focal length take its principal point (a PTZ
+      // zoom lens keeps it nearly fixed; narrow views cannot locate it).
+      std::vector<int> zooms = config_.zooms;
+      std::sort(zooms.begin(), zooms.end());
+      std::optional<geom::Intrinsics> widest;
+      for (int z : zooms) {
         std::vector<std::vector<cv::Point2f>> v;
         for (const auto& [zoom, corners] : views_)
           if (zoom == z) v.push_back(corners);
         ZoomCalibration zc = calibrate_zoom(z, v, config_.board, config_.image_size);
+        if (zc.ok() && widest && zc.entry.intrinsics.fx_px > 2.0 * widest->fx_px) {
+          zc = calibrate_zoom(z, v, config_.board, config_.image_size, &*widest);
+        }
+        if (zc.ok() && !widest) widest = zc.entry.intrinsics;
         if (!zc.ok()) return fail(Status(StatusCode::invalid_argument, zc.error));
         residuals_.push_back(zc.entry.reprojection_rms_px);
         entries.push_back(zc.entry);

@@ -69,14 +69,16 @@ ResidualStats residual_stats(const geom::RigExtrinsics& rig,
 struct BaselineResult {
   geom::RigExtrinsics rig;
   ResidualStats residuals;
+  int passes = 0;     // passes of steps 2-4 run
   std::string error;  // empty on success
   bool ok() const { return error.empty(); }
 };
 
 // The paper's four sub-steps (linear least squares, D_i eliminated per point). Needs >= 7 spots.
-// passes = 1 is the paper's single pass; more passes repeat steps 2-4 (all linear).
+// passes = 1 is the paper's single pass; more passes repeat steps 2-4 (all linear) until the
+// estimate stops moving (at most `passes`).
 BaselineResult four_step_baseline(const std::vector<SpotObservation>& obs,
-                                  const ExtrinsicsPrior& prior, int passes = 5);
+                                  const ExtrinsicsPrior& prior, int passes = 2000);
 
 struct JointOptions {
   double spot_sigma_px = 0.3;  // residual scale (the detector's repeatability, paper Table 3)

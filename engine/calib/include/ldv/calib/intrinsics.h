@@ -38,9 +38,12 @@ struct ZoomCalibration {
 
 // calibrateCamera on the views of one zoom setting (two radial terms, no tangential terms, to
 // match geom::Intrinsics). Needs at least 3 views with varied board orientations.
+// With `principal_point_from`, the principal point is held at that calibration's (a narrow
+// field of view cannot locate it: near-orthographic views trade it against the board poses).
 ZoomCalibration calibrate_zoom(int zoom_position,
                                const std::vector<std::vector<cv::Point2f>>& views,
-                               const BoardSpec& board, cv::Size image_size);
+                               const BoardSpec& board, cv::Size image_size,
+                               const geom::Intrinsics* principal_point_from = nullptr);
 
 struct BoardPose {
   geom::Rigid3 camera_from_board;
