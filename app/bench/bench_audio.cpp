@@ -71,6 +71,7 @@ PipelineConfig variant(const std::string& name, int out_rate) {
   c.velocity_range_mm_s_per_v = 1.0;
   if (name == "bandpass" || name == "bandpass_despiked") {
     c.spike_repair = name == "bandpass_despiked";
+    c.burst_repair = false;
     c.enhancer = false;
     c.agc = false;
     c.limiter = false;

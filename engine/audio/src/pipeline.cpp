@@ -25,6 +25,7 @@ bool PipelineConfig::is_valid(std::string* error) const {
     return fail("band-pass edges must satisfy 0 < low < high < processing_rate/2");
   if (band_order < 1 || band_order > 12) return fail("band_order must be in 1..12");
   if (spike_repair && !spikes.is_valid(error)) return false;
+  if (burst_repair && !bursts.is_valid(error)) return false;
   if (enhancer && !enhance.is_valid(error)) return false;
   if (agc && !agc_config.is_valid(error)) return false;
   if (!(max_gap_fill_s >= 0.0)) return fail("max_gap_fill_s must be >= 0");
@@ -35,6 +36,8 @@ VoicePipeline::VoicePipeline(PipelineConfig config) : config_(std::move(config))
   std::string error;
   if (!config_.is_valid(&error)) throw std::invalid_argument(error);
   if (config_.spike_repair) spikes_ = std::make_unique<SpikeRepair>(config_.spikes);
+  if (config_.burst_repair)
+    bursts_ = std::make_unique<BurstRepair>(config_.bursts, config_.input_rate_hz);
   if (config_.input_rate_hz != config_.processing_rate_hz)
     down_ = std::make_unique<Resampler>(config_.input_rate_hz, config_.processing_rate_hz);
   if (config_.output_rate_hz != config_.processing_rate_hz)
@@ -71,6 +74,12 @@ void VoicePipeline::process_velocity(std::span<const double> velocity_m_s,
   } else {
     stage_a_.assign(velocity_m_s.begin(), velocity_m_s.end());
   }
+  if (bursts_) {
+    stage_b_.clear();
+    bursts_->process(stage_a_, stage_b_);
+    stage_a_.swap(stage_b_);
+    stats_.bursts = bursts_->stats();
+  }
   stage_b_.clear();
   if (down_)
     down_->process(stage_a_, stage_b_);
@@ -102,6 +111,7 @@ void VoicePipeline::process_velocity(std::span<const double> velocity_m_s,
 double VoicePipeline::latency_s() const {
   double t = 0.0;
   if (spikes_) t += double(spikes_->latency_samples()) / config_.input_rate_hz;
+  if (bursts_) t += double(bursts_->latency_samples()) / config_.input_rate_hz;
   if (down_) t += down_->delay_out_samples() / config_.processing_rate_hz;
   if (!band_.empty()) {
     // Group delay at 500 Hz by finite difference of the phase.

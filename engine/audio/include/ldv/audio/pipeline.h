@@ -1,8 +1,9 @@
 #pragma once
 // The velocity-to-voice pipeline, one plain synchronous object: process(block) in, audio out; no
 // threads, no I/O. Stages, in order:
-//   volts -> m/s (velocity range) -> spike repair (input rate) -> resample to the processing rate
-//   (16 kHz) -> speech band-pass -> noise-tracking enhancer -> AGC -> limiter -> output rate.
+//   volts -> m/s (velocity range) -> spike repair -> burst repair (input rate) -> resample to the
+//   processing rate (16 kHz) -> speech band-pass -> noise-tracking enhancer -> AGC -> limiter ->
+//   output rate.
 // Every stage can be switched off, so the benchmark can compare raw / band-passed / enhanced audio
 // through the same code. Output is full-scale float (|x| <= 1).
 #include <cstddef>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "ldv/audio/biquad.h"
+#include "ldv/audio/burst_repair.h"
 #include "ldv/audio/dynamics.h"
 #include "ldv/audio/enhancer.h"
 #include "ldv/audio/resampler.h"
@@ -27,6 +29,7 @@ struct PipelineConfig {
   int output_rate_hz = 16000;  // 16000 or 48000 (any rate works; these are the ones tested)
   double velocity_range_mm_s_per_v = 1.0;
   bool spike_repair = true;
+  bool burst_repair = true;  // speckle dropouts and smooth pulses (burst_repair.h)
   bool bandpass = true;
   bool enhancer = true;
   bool agc = true;
@@ -37,7 +40,19 @@ struct PipelineConfig {
   // Fixed gain (m/s -> full scale) used when the AGC is off.
   double fixed_gain_db = 80.0;
   SpikeRepairConfig spikes;
-  EnhancerConfig enhance;
+  BurstRepairConfig bursts;
+  // Milder than EnhancerConfig's defaults: on the LDV's noise (density rising with f) a deep
+  // gain floor costs intelligibility. Chosen on held-out material (corridor metal box, seeds
+  // 11-13, phrase_b; not the benchmark's seed 7 / phrase_a): STOI 0.731 / 0.732 / 0.721 against
+  // 0.693 / 0.698 / 0.680 with EnhancerConfig's defaults and 0.733 / 0.733 / 0.721 with no
+  // enhancer at all: its noise reduction is nearly free for intelligibility, not a gain.
+  EnhancerConfig enhance = [] {
+    EnhancerConfig e;
+    e.gain_floor_db = -6.0;
+    e.dd_alpha = 0.95;
+    e.window_s = 3.0;
+    return e;
+  }();
   AgcConfig agc_config;
   LimiterConfig limit;
   // Longest gap (samples lost before a block) that is filled with silence to keep time.
@@ -51,6 +66,7 @@ struct PipelineStats {
   std::uint64_t output_samples = 0;
   std::uint64_t gap_samples_filled = 0;
   SpikeRepairStats spikes;
+  BurstRepairStats bursts;
 };
 
 class VoicePipeline {
@@ -82,6 +98,7 @@ class VoicePipeline {
  private:
   PipelineConfig config_;
   std::unique_ptr<SpikeRepair> spikes_;
+  std::unique_ptr<BurstRepair> bursts_;
   std::unique_ptr<Resampler> down_, up_;
   BiquadCascade band_;
   std::unique_ptr<SpeechEnhancer> enhancer_;
