@@ -12,6 +12,16 @@ add_library(ldv_cli STATIC cli/registry.cpp)
 target_include_directories(ldv_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ldv_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE ldv_options)
 
+# The automatic mission on the simulator with truth beside it (ldv-engine mission, ldv-bench
+# mission); app level because it reads the simulator's truth.
+if(TARGET ldv_sim AND TARGET ldv_control)
+  add_library(ldv_sim_mission STATIC sim_mission/sim_mission.cpp)
+  target_include_directories(ldv_sim_mission PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim_mission)
+  target_link_libraries(ldv_sim_mission PUBLIC ${LDV_APP_LIBS} nlohmann_json::nlohmann_json
+                        PRIVATE ldv_options)
+  list(APPEND LDV_APP_LIBS ldv_sim_mission)
+endif()
+
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 add_executable(ldv-bench ${bench_srcs})
 target_link_libraries(ldv-bench PRIVATE ldv_options ldv_cli ${LDV_APP_LIBS})

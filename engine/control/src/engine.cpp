@@ -21,12 +21,16 @@ DevicePlant::DevicePlant(const DeviceSet& devices, const SafetyInterlock& interl
 
 Status DevicePlant::move_ptu(geom::PanTilt target, std::stop_token stop) {
   if (!devices_.ptu) return {StatusCode::disconnected, "no PTU"};
+  if (devices_.ldv)
+    return move_ptu_blanking(*devices_.ptu, *devices_.ldv, interlock_, target, speed_, stop);
   return move_ptu_safely(*devices_.ptu, interlock_, target, speed_, stop);
 }
 
 void DevicePlant::expect_spot_at_range(double range_m) {
   if (!focus_law_ || !devices_.ldv || !(range_m > 0)) return;
   const int step = static_cast<int>(std::lround(focus_law_->step_for_distance(range_m)));
+  // Near best focus the spot barely changes size: leave the motor alone within 20 steps.
+  if (auto now = devices_.ldv->focus_step(); now && std::abs(*now - step) <= 20) return;
   (void)devices_.ldv->set_focus_step(step);  // best effort: a failed command only blurs the spot
 }
 

@@ -70,34 +70,52 @@ std::optional<std::string> SafetyInterlock::crossed(geom::PanTilt ptu) const {
   const auto ray = geom::laser_ray(rig_, ptu.pan_rad, ptu.tilt_rad);
   if (!ray) return std::nullopt;  // the beam misses the mirror: it goes nowhere near the scene
   const int n = std::max(2, o_.beam_samples);
-  std::vector<Eigen::Vector3d> pts(n);
-  for (int i = 0; i < n; ++i) {
-    const double s = double(i) / (n - 1);
-    const double t =
-        1.0 / (1.0 / o_.beam_near_m + s * (1.0 / o_.beam_far_m - 1.0 / o_.beam_near_m));
-    pts[i] = ray->virtual_source_in_ldv + t * ray->direction_in_ldv;
-  }
   for (const auto* list : {&persons_, &no_go_}) {
     for (const auto& z : *list) {
       const geom::Rigid3 ldv_from_cam =
           geom::ldv_from_camera(rig_, z.camera.pan_rad, z.camera.tilt_rad);
       const geom::Rigid3 cam_from_ldv = ldv_from_cam.inverse();
       const PixelRect r = inflate(z.rect_px, o_.margin_px);
-      std::optional<Eigen::Vector2d> prev;
-      for (const auto& p : pts) {
-        const Eigen::Vector3d pc = cam_from_ldv * p;
-        const bool in_range = (p - ldv_from_cam.translation).norm() <= z.far_m;
-        // Project without distortion so points far outside the image stay monotone; the margin
-        // covers the distortion inside it.
-        std::optional<Eigen::Vector2d> px;
-        if (pc.z() > 1e-6 && in_range) {
-          px = Eigen::Vector2d(
-              z.camera.intrinsics.fx_px * pc.x() / pc.z() + z.camera.intrinsics.cx_px,
-              z.camera.intrinsics.fy_px * pc.y() / pc.z() + z.camera.intrinsics.cy_px);
+      // The beam points whose range from the camera lies in [near_m, far_m]: r(t)^2 =
+      // t^2 + 2 b t + c along the beam, so the stretches are found exactly (at most two, when
+      // the beam starts inside the near sphere it leaves it once; the far sphere bounds it).
+      const Eigen::Vector3d sc = ray->virtual_source_in_ldv - ldv_from_cam.translation;
+      const double b = ray->direction_in_ldv.dot(sc), c = sc.squaredNorm();
+      const auto sphere = [&](double radius) -> std::optional<std::pair<double, double>> {
+        const double disc = b * b - (c - radius * radius);
+        if (!(disc > 0)) return std::nullopt;
+        return std::pair{-b - std::sqrt(disc), -b + std::sqrt(disc)};
+      };
+      double lo = o_.beam_near_m, hi = o_.beam_far_m;
+      if (std::isfinite(z.far_m)) {
+        const auto f = sphere(z.far_m);
+        if (!f) continue;
+        lo = std::max(lo, f->first);
+        hi = std::min(hi, f->second);
+      }
+      std::vector<std::pair<double, double>> stretches{{lo, hi}};
+      if (z.near_m > 0)
+        if (const auto nr = sphere(z.near_m))
+          stretches = {{lo, std::min(hi, nr->first)}, {std::max(lo, nr->second), hi}};
+      for (const auto& [t0, t1] : stretches) {
+        if (!(t1 > t0)) continue;
+        std::optional<Eigen::Vector2d> prev;
+        for (int i = 0; i < n; ++i) {
+          const double u = double(i) / (n - 1);
+          const double t = 1.0 / (1.0 / t0 + u * (1.0 / t1 - 1.0 / t0));
+          const Eigen::Vector3d pc =
+              cam_from_ldv * (ray->virtual_source_in_ldv + t * ray->direction_in_ldv);
+          // Project without distortion so points far outside the image stay monotone; the
+          // margin covers the distortion inside it.
+          std::optional<Eigen::Vector2d> px;
+          if (pc.z() > 1e-6)
+            px = Eigen::Vector2d(
+                z.camera.intrinsics.fx_px * pc.x() / pc.z() + z.camera.intrinsics.cx_px,
+                z.camera.intrinsics.fy_px * pc.y() / pc.z() + z.camera.intrinsics.cy_px);
+          if (px && prev && segment_meets_rect(*prev, *px, r)) return z.label;
+          if (px && !prev && segment_meets_rect(*px, *px, r)) return z.label;
+          prev = px;
         }
-        if (px && prev && segment_meets_rect(*prev, *px, r)) return z.label;
-        if (px && !prev && segment_meets_rect(*px, *px, r)) return z.label;
-        prev = px;
       }
     }
   }
@@ -132,14 +150,11 @@ Status SafetyInterlock::check_slew(geom::PanTilt from, geom::PanTilt to) const {
   return {};
 }
 
-Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
-                       double speed_rad_s, std::stop_token stop) {
-  if (stop.stop_requested()) return {StatusCode::cancelled, "move cancelled"};
-  auto from = ptu.position();
-  if (!from) return from.status();
-  if (Status s = interlock.check_slew(*from, target); !s.ok()) return s;
-  const double dp = std::abs(target.pan_rad - from->pan_rad);
-  const double dt = std::abs(target.tilt_rad - from->tilt_rad);
+namespace {
+// Straight-line slew in angle space from `from` (already checked by the caller).
+Status slew(PanTiltUnit& ptu, geom::PanTilt from, geom::PanTilt target, double speed_rad_s) {
+  const double dp = std::abs(target.pan_rad - from.pan_rad);
+  const double dt = std::abs(target.tilt_rad - from.tilt_rad);
   const double big = std::max(dp, dt);
   if (big > 0) {
     // Proportional speeds: both axes arrive together, so the path is the checked straight line.
@@ -149,6 +164,32 @@ Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom:
   }
   if (Status s = ptu.move_to(target.pan_rad, target.tilt_rad); !s.ok()) return s;
   return ptu.await_motion();
+}
+}  // namespace
+
+Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
+                       double speed_rad_s, std::stop_token stop) {
+  if (stop.stop_requested()) return {StatusCode::cancelled, "move cancelled"};
+  auto from = ptu.position();
+  if (!from) return from.status();
+  if (Status s = interlock.check_slew(*from, target); !s.ok()) return s;
+  return slew(ptu, *from, target, speed_rad_s);
+}
+
+Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock,
+                         geom::PanTilt target, double speed_rad_s, std::stop_token stop) {
+  if (stop.stop_requested()) return {StatusCode::cancelled, "move cancelled"};
+  auto from = ptu.position();
+  if (!from) return from.status();
+  if (interlock.check_slew(*from, target).ok()) return slew(ptu, *from, target, speed_rad_s);
+  // The straight slew would sweep the beam over a zone: it may still end somewhere safe.
+  if (Status s = interlock.check_pose(target); !s.ok()) return s;
+  auto laser = ldv.laser_on();
+  if (!laser) return laser.status();
+  if (*laser)
+    if (Status s = ldv.set_laser(false); !s.ok()) return s;  // no beam, no move: nothing to risk
+  if (Status s = slew(ptu, *from, target, speed_rad_s); !s.ok()) return s;
+  return *laser ? ldv.set_laser(true) : Status{};
 }
 
 }  // namespace ldv::control

@@ -23,6 +23,7 @@
 #include "ldv/control/pointing.h"
 #include "ldv/devices/pan_tilt_unit.h"
 #include "ldv/devices/status.h"
+#include "ldv/devices/vibrometer.h"
 #include "ldv/geometry/rig.h"
 
 namespace ldv::control {
@@ -32,6 +33,7 @@ struct KeepOutZone {
   CameraPose camera;  // pose and intrinsics when the zone was drawn or detected
   double far_m = std::numeric_limits<double>::infinity();  // range along the camera ray
   std::string label;                                       // "person 2", "no-go 1"
+  double near_m = 0.0;  // beam points nearer than this (camera range) pass in front of the zone
 };
 
 struct InterlockOptions {
@@ -71,5 +73,10 @@ class SafetyInterlock {
 // path in angle space), moves and waits for the end of the motion. Nothing moves when refused.
 Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
                        double speed_rad_s, std::stop_token stop = {});
+
+// The same, except that a slew across a zone to a safe destination is made with the laser off
+// (switched back on on arrival if it was on). A destination inside a zone is still refused.
+Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock,
+                         geom::PanTilt target, double speed_rad_s, std::stop_token stop = {});
 
 }  // namespace ldv::control

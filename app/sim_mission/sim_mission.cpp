@@ -1,0 +1,253 @@
+#include "sim_mission.h"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "ldv/devices/clock.h"
+#include "ldv/sim/scene.h"
+#include "ldv/sim/sim_devices.h"
+#include "ldv/sim/sim_ldv.h"
+#include "ldv/sim/truth.h"
+#include "ldv/sim/world.h"
+#if __has_include("ldv/calib/calibration_file.h")
+#include "ldv/calib/calibration_file.h"
+#define LDV_SIM_MISSION_HAS_CALIB 1
+#endif
+#if __has_include("ldv/audio/pipeline.h")
+#include "ldv/audio/pipeline.h"
+#include "ldv/audio/recorder.h"
+#define LDV_SIM_MISSION_HAS_AUDIO 1
+#endif
+
+namespace ldv::app {
+namespace {
+
+// Truth at a candidate, read after the mission: the sim PTU is moved back to the candidate's
+// angles and the LDV's truth queried at the same spots the mission read.
+CandidateTruth truth_at(DeviceSet& d, const control::MissionCandidate& c, int reads) {
+  CandidateTruth t;
+  const auto lim = d.ptu->limits();
+  const double rp = lim ? lim->pan_resolution_rad : 0, rt = lim ? lim->tilt_resolution_rad : 0;
+  const geom::PanTilt offsets[] = {{0, 0}, {rp, 0}, {0, rt}, {-rp, 0}};
+  double sum = 0;
+  int n = 0;
+  for (int i = 0; i < std::max(1, reads); ++i) {
+    const geom::PanTilt o = offsets[i % 4];
+    if (!d.ptu->move_to(c.ptu.pan_rad + o.pan_rad, c.ptu.tilt_rad + o.tilt_rad).ok() ||
+        !d.ptu->await_motion(30).ok())
+      continue;
+    const auto lt = sim::ldv_truth(*d.ldv);
+    if (!lt || !lt->hit.hit) continue;
+    if (i == 0) {
+      t.hit = true;
+      t.surface =
+          lt->hit.surface ? lt->hit.surface->name : (lt->hit.person_id >= 0 ? "PERSON" : "?");
+      t.distance_m = lt->distance_m;
+      t.best_focus_step = lt->best_focus_step;
+    }
+    sum += lt->best_level;
+    ++n;
+  }
+  t.best_level = n ? sum / n : 0;
+  return t;
+}
+
+}  // namespace
+
+Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d;
+  try {
+    d = sim::make_sim_devices_from_scene(sim::scene_path(config.scene), clock, config.seed, &world);
+  } catch (const std::exception& e) {
+    return Status(StatusCode::invalid_argument, std::string("scene: ") + e.what());
+  }
+  if (!d.complete()) return Status(StatusCode::disconnected, "simulated devices incomplete");
+  geom::RigCalibration calib;
+  if (config.calibration_path.empty()) {
+    calib = sim::dev_calibration_from_scene(*world);
+  } else {
+#ifdef LDV_SIM_MISSION_HAS_CALIB
+    auto c = calib::load_calibration(config.calibration_path);
+    if (!c) return c.status();
+    calib = *c;
+#else
+    return Status(StatusCode::not_supported, "built without ldv_calib: cannot load a calibration");
+#endif
+  }
+  SimMissionResult out;
+  out.calibration_source = calib.source;
+
+  control::MissionHooks hooks;
+  if (config.log_to_stderr) {
+    hooks.on_log = [&](const std::string& level, const std::string& text) {
+      std::fprintf(stderr, "[%8.3f] %s: %s\n", clock->now_s(), level.c_str(), text.c_str());
+    };
+    hooks.on_phase = [&](const std::string& phase) {
+      std::fprintf(stderr, "[%8.3f] phase: %s\n", clock->now_s(), phase.c_str());
+    };
+  }
+#ifdef LDV_SIM_MISSION_HAS_AUDIO
+  std::unique_ptr<audio::VoicePipeline> pipeline;
+  std::unique_ptr<audio::WavRecorder> recorder;
+  std::vector<float> audio_out;
+  if (!config.audio_wav_path.empty()) {
+    audio::PipelineConfig pc;
+    pc.input_rate_hz = static_cast<int>(std::lround(d.velocity->sample_rate_hz()));
+    if (auto r = d.ldv->velocity_range(); r) pc.velocity_range_mm_s_per_v = *r;
+    pipeline = std::make_unique<audio::VoicePipeline>(pc);
+    audio::WavRecorderConfig wc;
+    wc.path = config.audio_wav_path;
+    wc.sample_rate_hz = pc.output_rate_hz;
+    wc.title = "ldv-engine mission";
+    auto rec = audio::WavRecorder::open(wc);
+    if (!rec) return rec.status();
+    recorder = std::move(*rec);
+    hooks.on_velocity = [&](const VelocityBlock& b) {
+      audio_out.clear();
+      pipeline->process(b, audio_out);
+      (void)recorder->write(std::span<const float>(audio_out));
+    };
+  }
+#endif
+  out.report = control::run_mission(d, calib, config.mission, hooks);
+#ifdef LDV_SIM_MISSION_HAS_AUDIO
+  if (recorder) {
+    out.audio_frames = recorder->frames_written();
+    if (Status s = recorder->close(); !s.ok()) return s;
+  }
+#endif
+  // Truth, now that the mission is over.
+  for (const auto& sel : out.report.selections) {
+    std::vector<CandidateTruth> row;
+    for (const auto& c : sel.candidates)
+      row.push_back(c.pointed ? truth_at(d, c, config.mission.level_reads) : CandidateTruth{});
+    out.truth.push_back(row);
+  }
+  if (!out.report.selections.empty() && !out.truth.empty()) {
+    const auto& row = out.truth.front();
+    for (std::size_t i = 0; i < row.size(); ++i)
+      if (row[i].hit && (out.truly_best_first < 0 ||
+                         row[i].best_level > row[std::size_t(out.truly_best_first)].best_level))
+        out.truly_best_first = int(i);
+    out.chose_truly_best_first =
+        out.truly_best_first >= 0 && out.report.selections.front().chosen == out.truly_best_first;
+  }
+  return out;
+}
+
+nlohmann::json to_json(const SimMissionResult& r) {
+  using nlohmann::json;
+  json j;
+  const auto& rep = r.report;
+  j["status"] = rep.status.to_string();
+  j["focus"] = rep.focus_strategy;
+  j["pointing"] = rep.pointing_method;
+  j["calibration"] = r.calibration_source;
+  j["start_s"] = rep.start_s;
+  j["end_s"] = rep.end_s;
+  j["first_detection_s"] = rep.first_detection_s;
+  j["detection_to_listening_s"] = rep.detection_to_listening_s();
+  j["refused_moves"] = rep.refused_moves;
+  j["audio_frames"] = r.audio_frames;
+  j["truly_best_first"] = r.truly_best_first;
+  j["chose_truly_best_first"] = r.chose_truly_best_first;
+  json steps = json::array();
+  for (const auto& s : rep.steps)
+    steps.push_back(
+        {{"name", s.name}, {"start_s", s.start_s}, {"duration_s", s.end_s - s.start_s}});
+  j["steps"] = steps;
+  json sels = json::array();
+  for (std::size_t k = 0; k < rep.selections.size(); ++k) {
+    const auto& sel = rep.selections[k];
+    json js{
+        {"started_s", sel.started_s},
+        {"listening_s", sel.listening_s},
+        {"chosen", sel.chosen >= 0 ? json(sel.candidates[std::size_t(sel.chosen)].label) : json()},
+        {"person_centre_px", {sel.person_centre_px.x(), sel.person_centre_px.y()}}};
+    json cands = json::array();
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      const auto& c = sel.candidates[i];
+      json jc{{"label", c.label},
+              {"pixel", {c.aim_px.x(), c.aim_px.y()}},
+              {"rank_score", c.rank_score},
+              {"pointed", c.pointed},
+              {"pointing_iterations", c.pointing_iterations},
+              {"pointing_error_px", c.pointing_error_px},
+              {"ptu_deg", {c.ptu.pan_rad * 180 / M_PI, c.ptu.tilt_rad * 180 / M_PI}},
+              {"distance_m", c.distance_m ? json(*c.distance_m) : json()},
+              {"distance_error_m", c.distance_error_m ? json(*c.distance_error_m) : json()},
+              {"focus_step", c.focus_step ? json(*c.focus_step) : json()},
+              {"level_reads", c.level_reads},
+              {"level", c.mean_level},
+              {"time_spent_s", c.time_spent_s},
+              {"pointing_time_s", c.pointing_time_s},
+              {"focus_time_s", c.focus_time_s},
+              {"read_time_s", c.read_time_s},
+              {"note", c.note}};
+      if (k < r.truth.size() && i < r.truth[k].size() && r.truth[k][i].hit) {
+        const auto& t = r.truth[k][i];
+        jc["truth"] = {{"surface", t.surface},
+                       {"distance_m", t.distance_m},
+                       {"best_focus_step", t.best_focus_step},
+                       {"best_level", t.best_level}};
+      }
+      cands.push_back(jc);
+    }
+    js["candidates"] = cands;
+    sels.push_back(js);
+  }
+  j["selections"] = sels;
+  return j;
+}
+
+std::string table4_markdown(const SimMissionResult& r) {
+  std::ostringstream s;
+  char b[256];
+  s << "# Mission report (Table 4 layout)\n\n"
+    << "Focus: " << r.report.focus_strategy << ", pointing: " << r.report.pointing_method
+    << ", calibration: " << r.calibration_source << ". Status: " << r.report.status.to_string()
+    << ".\n\n";
+  std::snprintf(b, sizeof b, "Device time from first person detection to listening: %.2f s.\n\n",
+                r.report.detection_to_listening_s());
+  s << b;
+  for (std::size_t k = 0; k < r.report.selections.size(); ++k) {
+    const auto& sel = r.report.selections[k];
+    s << "## Selection " << k + 1 << (k ? " (re-selection)" : "") << "\n\n"
+      << "| Label | Surface (truth) | Dist | +- | Step | Level | GT dist | GT step | GT level | "
+         "time s |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      const auto& c = sel.candidates[i];
+      const CandidateTruth t =
+          k < r.truth.size() && i < r.truth[k].size() ? r.truth[k][i] : CandidateTruth{};
+      s << "| " << c.label << (int(i) == sel.chosen ? " (chosen)" : "") << " | "
+        << (t.hit ? t.surface : "-") << " | ";
+      if (c.distance_m)
+        std::snprintf(b, sizeof b, "%.2f | %.2f | ", *c.distance_m, c.distance_error_m.value_or(0));
+      else
+        std::snprintf(b, sizeof b, "- | - | ");
+      s << b;
+      s << (c.focus_step ? std::to_string(*c.focus_step) : "-") << " | ";
+      if (c.focus_step)
+        std::snprintf(b, sizeof b, "%.0f | ", c.mean_level);
+      else
+        std::snprintf(b, sizeof b, "- | ");
+      s << b;
+      if (t.hit)
+        std::snprintf(b, sizeof b, "%.2f | %.0f | %.1f | ", t.distance_m, t.best_focus_step,
+                      t.best_level);
+      else
+        std::snprintf(b, sizeof b, "- | - | - | ");
+      s << b;
+      std::snprintf(b, sizeof b, "%.2f |\n", c.time_spent_s);
+      s << b;
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace ldv::app

@@ -1,0 +1,103 @@
+#pragma once
+// The automatic workflow (paper Sections II.B and V, Fig. 2, Table 4) as one synchronous function:
+//   1. detect a person in the PTZ feed (camera still, wide zoom);
+//   2. centre and zoom on them, segment the view and rank the surfaces near them;
+//   3-5. hypothesis and test, for each candidate: point the laser there, triangulate the distance
+//        (with its eq. 9 error bar), focus, read the level several times with small spot moves
+//        (speckle fading), and record;
+//   6. go back to the best candidate and listen; while listening, follow the person and re-select
+//      when they move too far from the chosen surface.
+// The beam never crosses the person: their box (with a margin) is a keep-out zone of the safety
+// interlock for every PTU move. Only device calls are used (no simulator truth); device time is
+// spent through the devices and the shared clock, so a headless mission in fast time measures
+// the real sequence's duration.
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "ldv/control/commands.h"
+#include "ldv/control/engine.h"
+#include "ldv/control/pointing.h"
+#include "ldv/devices/device_set.h"
+#include "ldv/devices/velocity_source.h"
+#include "ldv/geometry/rig_calibration.h"
+
+namespace ldv::control {
+
+struct MissionOptions {
+  FocusStrategy focus = FocusStrategy::fast;
+  PointingMethod pointing = PointingMethod::model;
+  double duration_s = 30.0;          // device time from the start, listening included
+  double detect_timeout_s = 20.0;    // give up when no person shows in this long
+  int max_candidates = 4;            // surfaces tested per selection
+  int level_reads = 3;               // reads per candidate, the spot moved one PTU count between
+  double person_view_heights = 2.5;  // the zoomed view is this many person heights tall
+  double reselect_person_heights = 1.5;  // re-select when the person is this far from the surface
+  double pointing_accept_px = 3.0;       // a non-converged pointing this close still gets measured
+  double near_m = 2.0, far_m = 200.0;
+  double ptu_speed_rad_s = 1.0;  // the PTU's top speed is 60 deg/s
+  double listen_block_s = 0.1;   // velocity read size while listening
+};
+
+struct MissionCandidate {
+  std::string label;  // "L1", "L2", ... in ranking order (Table 4's names)
+  Eigen::Vector2d aim_px{0, 0};
+  double rank_score = 0;
+  int camera_zoom = 0;
+  double camera_pan_rad = 0, camera_tilt_rad = 0;
+  bool pointed = false;  // the spot reached the surface (converged or close)
+  double pointing_error_px = -1;
+  int pointing_iterations = 0;
+  geom::PanTilt ptu;  // where the PTU was when the level was read
+  std::optional<double> distance_m, distance_error_m;
+  std::optional<int> focus_step;
+  std::vector<int> level_reads;
+  double mean_level = 0;
+  double pointing_time_s = 0, focus_time_s = 0, read_time_s = 0, time_spent_s = 0;
+  std::string note;  // why it was not measured, or the focus path
+};
+
+struct MissionStep {
+  std::string name;  // "detect", "zoom", "segment", "L1", ..., "return", "listen"
+  double start_s = 0, end_s = 0;
+};
+
+struct MissionSelection {
+  double started_s = 0;     // device time the selection began (person detected / re-select)
+  double listening_s = -1;  // device time listening began on the chosen surface (-1: never)
+  std::vector<MissionCandidate> candidates;
+  int chosen = -1;  // index into candidates
+  Eigen::Vector2d person_centre_px{0, 0};
+  double person_height_px = 0;
+};
+
+struct MissionReport {
+  Status status;                             // ok, cancelled, or what stopped the mission
+  double start_s = 0, end_s = 0;             // device time
+  double first_detection_s = -1;             // device time a person was first confirmed
+  std::vector<MissionSelection> selections;  // the first, then each re-selection
+  std::vector<MissionStep> steps;
+  int refused_moves = 0;  // PTU moves the interlock refused (the beam would cross the person)
+  std::string focus_strategy, pointing_method;
+  // Device time from first detection to listening on the first chosen surface (-1: never).
+  double detection_to_listening_s() const;
+};
+
+// What the caller sees while the mission runs (the engine publishes snapshots from it; the CLI
+// feeds velocity blocks to the voice pipeline).
+struct MissionHooks {
+  std::function<void(const std::string& phase)> on_phase;
+  std::function<void(const cv::Mat& frame_bgr)> on_frame;
+  std::function<void(const MissionSelection&)> on_selection;
+  std::function<void(const VelocityBlock&)> on_velocity;  // only while listening
+  std::function<void(const std::string& level, const std::string& text)> on_log;
+};
+
+MissionReport run_mission(const DeviceSet& devices, const geom::RigCalibration& calibration,
+                          const MissionOptions& options, const MissionHooks& hooks = {},
+                          std::stop_token stop = {});
+
+}  // namespace ldv::control

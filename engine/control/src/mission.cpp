@@ -1,0 +1,419 @@
+#include "ldv/control/mission.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ldv/control/focus.h"
+#include "ldv/control/interlock.h"
+#include "ldv/geometry/triangulation.h"
+
+#if __has_include("ldv/vision/targets.h")
+#include "ldv/vision/segmentation.h"
+#include "ldv/vision/surfaces.h"
+#include "ldv/vision/targets.h"
+#define LDV_MISSION_HAS_VISION 1
+#endif
+
+namespace ldv::control {
+
+double MissionReport::detection_to_listening_s() const {
+  if (selections.empty() || first_detection_s < 0 || selections.front().listening_s < 0) return -1;
+  return selections.front().listening_s - first_detection_s;
+}
+
+#ifdef LDV_MISSION_HAS_VISION
+namespace {
+
+struct PersonView {
+  cv::Rect box;
+  CameraPose camera;
+};
+
+class Mission {
+ public:
+  Mission(const DeviceSet& d, const geom::RigCalibration& calib, const MissionOptions& o,
+          const MissionHooks& h, std::stop_token stop)
+      : d_(d),
+        calib_(calib),
+        o_(o),
+        h_(h),
+        stop_(stop),
+        interlock_(calib.extrinsics),
+        plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus) {}
+
+  MissionReport run() {
+    rep_.start_s = now();
+    rep_.focus_strategy = to_string(o_.focus);
+    rep_.pointing_method = o_.pointing == PointingMethod::model ? "model" : "paper";
+    rep_.status = body();
+    rep_.end_s = now();
+    return rep_;
+  }
+
+ private:
+  double now() const { return d_.clock->now_s(); }
+  double deadline() const { return rep_.start_s + o_.duration_s; }
+  void phase(const std::string& p) {
+    if (h_.on_phase) h_.on_phase(p);
+  }
+  void log(const std::string& level, const std::string& text) {
+    if (h_.on_log) h_.on_log(level, text);
+  }
+  void step(const std::string& name, double start) { rep_.steps.push_back({name, start, now()}); }
+
+  CameraPose camera_pose() {
+    CameraPose cam;
+    int zoom = 0;
+    if (auto p = d_.camera->position(); p) {
+      cam.pan_rad = p->pan_rad;
+      cam.tilt_rad = p->tilt_rad;
+      zoom = p->zoom_position;
+    }
+    cam.intrinsics = calib_.intrinsics.at(zoom);
+    zoom_ = zoom;
+    return cam;
+  }
+
+  Result<cv::Mat> grab() {
+    auto f = d_.camera->grab();
+    if (!f) return f.status();
+    if (h_.on_frame) h_.on_frame(f->image_bgr);
+    return f->image_bgr;
+  }
+
+  // Feeds still-camera frames to the target detector until a person is confirmed.
+  Result<PersonView> detect_person(double timeout_s) {
+    vision::TargetDetector detector;
+    const double until = std::min(deadline(), now() + timeout_s);
+    const CameraPose cam = camera_pose();
+    while (now() < until) {
+      if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
+      auto frame = grab();
+      if (!frame) return frame.status();
+      const auto tracks = detector.update(*frame);
+      const vision::Track* best = nullptr;
+      for (const auto& t : tracks)
+        if (t.confirmed && (!best || t.box.area() > best->box.area())) best = &t;
+      if (best) return PersonView{best->box, cam};
+    }
+    return Status(StatusCode::timeout, "no person seen");
+  }
+
+  // Centres the camera on the person and zooms so the view is person_view_heights tall.
+  Status zoom_on(const PersonView& p) {
+    const geom::Intrinsics& k = p.camera.intrinsics;
+    const double cx = p.box.x + 0.5 * p.box.width, cy = p.box.y + 0.5 * p.box.height;
+    const double pan = p.camera.pan_rad + std::atan((cx - k.cx_px) / k.fx_px);
+    const double tilt = p.camera.tilt_rad - std::atan((cy - k.cy_px) / k.fy_px);
+    const double want_f =
+        k.fy_px * k.height_px / (o_.person_view_heights * std::max(8, p.box.height));
+    int zoom = 0;
+    for (int z = 0; z <= 16384; z += 64) {
+      if (calib_.intrinsics.at(z).fy_px > want_f) break;
+      zoom = z;
+    }
+    if (Status s = d_.camera->move_to(pan, tilt); !s.ok()) return s;
+    if (Status s = d_.camera->set_zoom(zoom); !s.ok()) return s;
+    return {};
+  }
+
+  // The person's box in the current (zoomed, centred) view: the old box mapped through the
+  // change of camera pose and focal length (the person barely moves during a zoom), then
+  // confirmed by the detector when it has warmed up.
+  PersonView map_person(const PersonView& before) {
+    const CameraPose now_cam = camera_pose();
+    const geom::Intrinsics& a = before.camera.intrinsics;
+    const geom::Intrinsics& b = now_cam.intrinsics;
+    auto map = [&](double u, double v) {
+      const double ax =
+          std::atan((u - a.cx_px) / a.fx_px) + before.camera.pan_rad - now_cam.pan_rad;
+      const double ay =
+          std::atan((v - a.cy_px) / a.fy_px) - before.camera.tilt_rad + now_cam.tilt_rad;
+      return cv::Point2d(b.cx_px + b.fx_px * std::tan(ax), b.cy_px + b.fy_px * std::tan(ay));
+    };
+    const cv::Point2d tl = map(before.box.x, before.box.y);
+    const cv::Point2d br = map(before.box.x + before.box.width, before.box.y + before.box.height);
+    PersonView p;
+    p.camera = now_cam;
+    p.box = cv::Rect(cv::Point(int(std::floor(tl.x)), int(std::floor(tl.y))),
+                     cv::Point(int(std::ceil(br.x)), int(std::ceil(br.y))));
+    return p;
+  }
+
+  void guard_person(const PersonView& p) {
+    // Keep-out box with a margin of a quarter of the person's width: the beam never crosses it.
+    const double m = 0.25 * p.box.width + 4;
+    KeepOutZone z;
+    z.rect_px = {p.box.x - m, p.box.y - m, p.box.x + p.box.width + m, p.box.y + p.box.height + m};
+    z.camera = p.camera;
+    // The beam can only hit the person in front of where they stand: beyond the largest range a
+    // person of this image height can be at (2.0 m tall at most, 15 % box error), a beam point
+    // is behind them. Without this bound the beam's far end, which images near the person in a
+    // corridor, would forbid every surface behind them.
+    // Likewise nothing nearer than the smallest range (1.4 m tall, same box error) can touch them.
+    const double range_per_m = p.camera.intrinsics.fy_px / std::max(4, p.box.height);
+    z.far_m = 1.15 * 2.0 * range_per_m;
+    z.near_m = 1.4 * range_per_m / 1.15;
+    z.label = "person";
+    interlock_.set_persons({z});
+  }
+
+  PointingOutcome point(const Eigen::Vector2d& dest, const CameraPose& cam) {
+    PointingRequest req;
+    req.camera = cam;
+    req.destination_px = dest;
+    req.range_guess_m = last_range_;
+    req.near_m = o_.near_m;
+    req.far_m = o_.far_m;
+    PointingOutcome out = o_.pointing == PointingMethod::model
+                              ? point_model(plant_, calib_, *d_.clock, req, {}, stop_)
+                              : point_paper(plant_, calib_, *d_.clock, req, {}, stop_);
+    if (out.spot) last_range_ = out.spot->distance_m;
+    if (out.status.code() == StatusCode::out_of_range) ++rep_.refused_moves;
+    return out;
+  }
+
+  // Several level reads with the spot moved by one PTU count between them, so a speckle fade at
+  // one spot does not decide the surface (NOTES 5: the speckle changes over about a spot size).
+  std::vector<int> read_levels(geom::PanTilt at) {
+    std::vector<int> reads;
+    const geom::PanTilt res = plant_.ptu_resolution();
+    const geom::PanTilt offsets[] = {
+        {0, 0}, {res.pan_rad, 0}, {0, res.tilt_rad}, {-res.pan_rad, 0}};
+    for (int i = 0; i < o_.level_reads; ++i) {
+      const geom::PanTilt off = offsets[i % 4];
+      if (i > 0 &&
+          !plant_.move_ptu({at.pan_rad + off.pan_rad, at.tilt_rad + off.tilt_rad}, stop_).ok())
+        continue;
+      if (auto l = d_.ldv->signal_level(); l) reads.push_back(*l);
+    }
+    if (o_.level_reads > 1) (void)plant_.move_ptu(at, stop_);
+    return reads;
+  }
+
+  void measure(MissionCandidate& c, const CameraPose& cam) {
+    const double t0 = now();
+    const PointingOutcome p = point(c.aim_px, cam);
+    c.pointing_iterations = p.iterations;
+    c.pointing_error_px = p.final_error_px;
+    c.pointing_time_s = now() - t0;
+    c.ptu = p.ptu;
+    c.pointed = p.converged ||
+                (p.spot && p.final_error_px >= 0 && p.final_error_px <= o_.pointing_accept_px);
+    if (!c.pointed || !p.spot) {
+      c.note = "pointing: " + p.note + " (" + p.status.to_string() + ")";
+      c.time_spent_s = now() - t0;
+      return;
+    }
+    c.distance_m = p.spot->distance_m;
+    c.distance_error_m = calib_.depth_error(zoom_, baseline_m(calib_.extrinsics, p.ptu))
+                             .absolute_error_m(p.spot->distance_m);
+    const double t1 = now();
+    FocusRequest fr;
+    fr.distance_m = c.distance_m;
+    fr.distance_error_m = *c.distance_error_m;
+    fr.law = calib_.focus;
+    fr.memory = &memory_;
+    const FocusOutcome f = make_focuser(o_.focus)->focus(*d_.ldv, *d_.clock, fr, stop_);
+    c.focus_time_s = now() - t1;
+    if (!f.status.ok()) {
+      c.note = "focus: " + f.status.to_string();
+      c.time_spent_s = now() - t0;
+      return;
+    }
+    c.focus_step = f.step;
+    c.note = f.path;
+    if (f.predicted_step >= 0 && f.level > 8) memory_.add(*c.distance_m, f.step - f.predicted_step);
+    const double t2 = now();
+    c.level_reads = read_levels(p.ptu);
+    c.read_time_s = now() - t2;
+    double sum = 0;
+    for (int l : c.level_reads) sum += l;
+    c.mean_level = c.level_reads.empty() ? 0 : sum / c.level_reads.size();
+    c.time_spent_s = now() - t0;
+  }
+
+  // Steps 2-6 for the person in `person` (camera still at person.camera).
+  Result<MissionSelection> select(const PersonView& person) {
+    MissionSelection sel;
+    sel.started_s = now();
+    sel.person_centre_px = {person.box.x + 0.5 * person.box.width,
+                            person.box.y + 0.5 * person.box.height};
+    sel.person_height_px = person.box.height;
+    guard_person(person);
+    phase("segmenting");
+    double t = now();
+    (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
+    auto frame = grab();
+    (void)d_.ldv->set_laser(true);
+    if (!frame) return frame.status();
+    const vision::Segmentation seg = vision::segment_fast(*frame);
+    vision::SurfaceParams sp;
+    sp.max_candidates = o_.max_candidates;
+    const auto ranked = vision::rank_surfaces(seg, {person.box}, sp);
+    step("segment", t);
+    if (ranked.empty()) return Status(StatusCode::device_error, "no surface near the person");
+    for (std::size_t i = 0; i < ranked.size(); ++i) {
+      MissionCandidate c;
+      c.label = "L" + std::to_string(i + 1);
+      c.aim_px = ranked[i].aim_px;
+      c.rank_score = ranked[i].score;
+      c.camera_zoom = zoom_;
+      c.camera_pan_rad = person.camera.pan_rad;
+      c.camera_tilt_rad = person.camera.tilt_rad;
+      sel.candidates.push_back(c);
+    }
+    if (h_.on_selection) h_.on_selection(sel);
+    for (auto& c : sel.candidates) {
+      if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
+      phase("testing " + c.label);
+      t = now();
+      measure(c, person.camera);
+      step(c.label, t);
+      log("info", c.label + " at (" + std::to_string(int(c.aim_px.x())) + ", " +
+                      std::to_string(int(c.aim_px.y())) + "): level " +
+                      std::to_string(c.mean_level) + ", " + c.note);
+      if (h_.on_selection) h_.on_selection(sel);
+    }
+    int best = -1;
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      const auto& c = sel.candidates[i];
+      if (c.focus_step && (best < 0 || c.mean_level > sel.candidates[best].mean_level))
+        best = int(i);
+    }
+    if (best < 0) return Status(StatusCode::device_error, "no candidate could be measured");
+    sel.chosen = best;
+    const MissionCandidate& c = sel.candidates[best];
+    // Back to the best surface: its PTU angles and focus step are known, no search needed.
+    phase("returning to " + c.label);
+    t = now();
+    if (Status s = plant_.move_ptu(c.ptu, stop_); !s.ok()) return s;
+    if (Status s = d_.ldv->set_focus_step(*c.focus_step); !s.ok()) return s;
+    step("return", t);
+    sel.listening_s = now();
+    if (h_.on_selection) h_.on_selection(sel);
+    return sel;
+  }
+
+  Status body() {
+    if (!d_.camera || !d_.ptu || !d_.ldv || !d_.clock)
+      return {StatusCode::disconnected, "the mission needs a camera, a PTU and an LDV"};
+    if (calib_.intrinsics.empty()) return {StatusCode::invalid_argument, "no camera intrinsics"};
+    (void)d_.ldv->set_laser(true);
+    phase("detecting");
+    double t = now();
+    auto person = detect_person(o_.detect_timeout_s);
+    step("detect", t);
+    if (!person) return person.status();
+    rep_.first_detection_s = now();
+    log("info", "person detected at (" + std::to_string(person->box.x) + ", " +
+                    std::to_string(person->box.y) + ") " + std::to_string(person->box.width) + "x" +
+                    std::to_string(person->box.height) + " px");
+    while (now() < deadline()) {
+      phase("zooming");
+      t = now();
+      if (Status s = zoom_on(*person); !s.ok()) return s;
+      PersonView view = map_person(*person);
+      step("zoom", t);
+      log("info", "camera at pan " + std::to_string(view.camera.pan_rad * 180 / M_PI) +
+                      " deg, tilt " + std::to_string(view.camera.tilt_rad * 180 / M_PI) +
+                      " deg, zoom " + std::to_string(zoom_) + "; person box (" +
+                      std::to_string(view.box.x) + ", " + std::to_string(view.box.y) + ") " +
+                      std::to_string(view.box.width) + "x" + std::to_string(view.box.height));
+      auto sel = select(view);
+      if (!sel) {
+        if (sel.status().code() == StatusCode::cancelled) return sel.status();
+        log("warn", "selection failed: " + sel.status().to_string());
+        rep_.selections.push_back({});
+        rep_.selections.back().started_s = t;
+        // Look again from the wide view.
+        if (Status s = d_.camera->set_zoom(0); !s.ok()) return s;
+        person = detect_person(o_.detect_timeout_s);
+        if (!person) return person.status();
+        continue;
+      }
+      rep_.selections.push_back(*sel);
+      auto moved = listen(*sel, view);
+      if (!moved) return moved.status();
+      if (!*moved) break;  // mission time is up
+      person = **moved;
+      log("info", "the person moved away from the surface: re-selecting");
+    }
+    return {};
+  }
+
+  // Listens until the deadline or until the person moves too far from the chosen surface (then
+  // returns where the person is now).
+  Result<std::optional<PersonView>> listen(const MissionSelection& sel, const PersonView& view) {
+    phase("listening");
+    const double t = now();
+    vision::TargetDetector detector;
+    const Eigen::Vector2d surface_px = sel.candidates[sel.chosen].aim_px;
+    const auto block_frames =
+        d_.velocity ? std::size_t(std::lround(o_.listen_block_s * d_.velocity->sample_rate_hz()))
+                    : 0;
+    while (now() < deadline()) {
+      if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
+      if (d_.velocity) {
+        auto block = d_.velocity->read(block_frames, 2 * o_.listen_block_s + 1);
+        if (block && h_.on_velocity) h_.on_velocity(*block);
+      } else {
+        d_.clock->sleep_until(now() + o_.listen_block_s, stop_);
+      }
+      auto frame = grab();
+      if (!frame) continue;
+      const auto tracks = detector.update(*frame);
+      const vision::Track* person = nullptr;
+      for (const auto& tr : tracks)
+        if (tr.confirmed && (!person || tr.box.area() > person->box.area())) person = &tr;
+      if (!person) continue;
+      PersonView now_view{person->box, view.camera};
+      guard_person(now_view);
+      const Eigen::Vector2d c{person->box.x + 0.5 * person->box.width,
+                              person->box.y + 0.5 * person->box.height};
+      const double limit = o_.reselect_person_heights * std::max(8, person->box.height);
+      const bool near_edge = person->box.x < 4 || person->box.y < 4 ||
+                             person->box.br().x > view.camera.intrinsics.width_px - 4 ||
+                             person->box.br().y > view.camera.intrinsics.height_px - 4;
+      if ((c - surface_px).norm() > limit || near_edge) {
+        step("listen", t);
+        return std::optional<PersonView>(now_view);
+      }
+    }
+    step("listen", t);
+    return std::optional<PersonView>();
+  }
+
+  const DeviceSet& d_;
+  const geom::RigCalibration& calib_;
+  const MissionOptions& o_;
+  const MissionHooks& h_;
+  std::stop_token stop_;
+  SafetyInterlock interlock_;
+  DevicePlant plant_;
+  FocusMemory memory_;
+  std::optional<double> last_range_;
+  int zoom_ = 0;
+  MissionReport rep_;
+};
+
+}  // namespace
+
+MissionReport run_mission(const DeviceSet& devices, const geom::RigCalibration& calibration,
+                          const MissionOptions& options, const MissionHooks& hooks,
+                          std::stop_token stop) {
+  return Mission(devices, calibration, options, hooks, stop).run();
+}
+
+#else
+
+MissionReport run_mission(const DeviceSet&, const geom::RigCalibration&, const MissionOptions&,
+                          const MissionHooks&, std::stop_token) {
+  MissionReport r;
+  r.status = Status(StatusCode::not_supported, "built without ldv_vision: no mission");
+  return r;
+}
+
+#endif
+
+}  // namespace ldv::control
