@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Derives the mechanical response (modes, mobility) of the corridor's surfaces and writes them
-into assets/scenes/corridor.json, touching only the "modes" and "mobility_m_s_per_pa" entries
-(the geometry is other people's). Model (docs/scene-format.md, "Velocity output"):
+"""Derives the mechanical response (modes, mobility) of the corridor's and the lab's surfaces and
+writes them into assets/scenes/corridor.json and lab.json, touching only the "modes" and
+"mobility_m_s_per_pa" entries (the geometry is other people's). Model (docs/scene-format.md, "Velocity output"):
 
   mass law        Y(f) = 2 / (2 pi f m_s)   (m/s)/Pa: a panel of surface mass m_s (kg/m^2) under
                   the blocked (doubled) pressure 2p of sound at normal incidence, above its
@@ -15,12 +15,12 @@ into assets/scenes/corridor.json, touching only the "modes" and "mobility_m_s_pe
                   with Q 10-30 and m n of 5-15 for the modes in 100-1500 Hz that is 2-6x:
                   we take 3x for sheet metal / boards and 2x for masonry (heavily damped).
   mobility_m_s_per_pa (a frequency-independent part) is 0: no physical mechanism gives one.
-Run: python3 scripts/make-surface-response.py [--check]
+Run: python3 scripts/make-surface-response.py [--check: exit 1 if a scene would change]
 """
 import math, re, sys, pathlib
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-SCENE = ROOT / "assets" / "scenes" / "corridor.json"
+SCENES = ROOT / "assets" / "scenes"
 
 
 def plate_f11(E, h, nu, rho, a, b, clamped=1.0):
@@ -77,6 +77,26 @@ BY_ID = {1: WALL, 2: WALL, 3: WALL, 4: WALL, 5: WALL, 6: SLAB, 7: SLAB, 8: MIRRO
 # 11 (the chalkboard's steel stand) keeps its hand-set mode: a tube, not a panel.
 
 
+def board(a, b, q=12.0, extra=()):
+    """A 12 mm board (whiteboard, target board: 9 kg/m^2, E 3.5 GPa) of a x b m on a frame."""
+    f, m = plate_f11(3.5e9, 0.012, 0.3, 750, a, b)
+    return response(m, round(f), q, list(extra))
+
+
+def lab_response(sid, name, size):
+    """The lab's surfaces by name (lab.json)."""
+    if "wall" in name or "building" in name:
+        return WALL
+    if any(k in name for k in ("ceiling", "floor", "ground")):
+        return SLAB
+    if name.startswith("whiteboard ("):
+        # 1.5 x 1.0 m: f11 ~18 Hz; its former in-band modes kept at 3x the mass law.
+        return board(size[0], size[1], 10.0, [(120.0, 10.0, 3.0), (340.0, 14.0, 3.0)])
+    if name.startswith("target board") or name.startswith("retro tape"):
+        return None  # resolved below: the tape moves with its board
+    return "keep"
+
+
 def fmt(x):
     return f"{x:.3g}".replace("e-0", "e-")
 
@@ -89,29 +109,56 @@ def modes_text(modes, indent):
     return f'"modes": [\n{indent}  {inner}\n{indent}],'
 
 
-def main():
-    text = SCENE.read_text()
+def rewrite(path, by_id):
+    text = path.read_text()
     out, pos = [], 0
-    # Each surface object: from its "id" line to its "mobility_m_s_per_pa" line.
-    pat = re.compile(r'("id": (\d+),.*?)("modes": \[.*?\],)(\s*)"mobility_m_s_per_pa": [0-9.e+-]+',
-                     re.S)
+    # Each surface object: from its "id" line to its "mobility_m_s_per_pa" line, never across
+    # another "id" (surfaces without modes are skipped).
+    pat = re.compile(r'("id": (\d+),(?:(?!"id":).)*?)("modes": \[.*?\],)(\s*)'
+                     r'"mobility_m_s_per_pa": [0-9.e+-]+', re.S)
     surfaces_at = text.index('"surfaces"')
     people_at = text.index('"people"')
     for m in pat.finditer(text, surfaces_at, people_at):
         sid = int(m.group(2))
-        if sid not in BY_ID:
+        if sid not in by_id:
             continue
         indent = re.search(r'\n(\s*)"modes"', text[m.start():m.end()]).group(1)
         out.append(text[pos:m.start(3)])
-        out.append(modes_text(BY_ID[sid], indent) + m.group(4) + '"mobility_m_s_per_pa": 0.0')
+        out.append(modes_text(by_id[sid], indent) + m.group(4) + '"mobility_m_s_per_pa": 0.0')
         pos = m.end()
     out.append(text[pos:])
-    new = "".join(out)
+    return text, "".join(out)
+
+
+def lab_by_id(path):
+    import json
+    scene = json.loads(path.read_text())
+    by_id, boards = {}, {}
+    for sf in scene["surfaces"]:
+        r = lab_response(sf["id"], sf["name"], sf.get("size", [1, 1, 1]))
+        if r is None:
+            dist = sf["name"].split()[-2]
+            if sf["name"].startswith("target board"):
+                boards[dist] = board(sf["size"][0], sf["size"][1])
+            by_id[sf["id"]] = dist
+        elif r != "keep":
+            by_id[sf["id"]] = r
+    return {k: (boards[v] if isinstance(v, str) else v) for k, v in by_id.items()}
+
+
+def main():
+    jobs = [(SCENES / "corridor.json", BY_ID), (SCENES / "lab.json", None)]
+    changed = False
+    for path, by_id in jobs:
+        old, new = rewrite(path, by_id if by_id is not None else lab_by_id(path))
+        changed |= old != new
+        if "--check" not in sys.argv:
+            path.write_text(new)
     if "--check" in sys.argv:
-        sys.exit(0 if new == text else 1)
-    SCENE.write_text(new)
+        sys.exit(1 if changed else 0)
     for name, r in [("wall", WALL), ("slab", SLAB), ("box", BOX), ("chalkboard", CHALK),
-                    ("cabinet", CABINET), ("door", DOOR)]:
+                    ("cabinet", CABINET), ("door", DOOR), ("whiteboard", board(1.5, 1.0)),
+                    ("target board 0.39 m", board(0.39, 0.39))]:
         print(name, [(f, q, fmt(g)) for f, q, g in r])
     print(f"wall f11 clamped estimate {f_wall:.0f} Hz; box f11 {f_box:.1f} Hz, "
           f"with air {f1_box:.1f} Hz; chalkboard {f_cb:.1f}; cabinet {f_cab:.1f}; door {f_door:.1f}")
