@@ -7,7 +7,9 @@
 //  2. Many spots at 5-140 m (corridor and lab surfaces, the lab's range targets), the seed found
 //     automatically on the epipolar segment of the laser ray (2-200 m): RMS error against the
 //     true pixel, detection rate where the spot is visible, and false detections on frames
-//     without a spot (laser off in both frames).
+//     without a spot (laser off in both frames). Clean and speckled spots alternate; the RMS
+//     error is also given per kind, beside the floor a speckled spot sets: how far the centroid
+//     of its noise-free light lies from the beam centre.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +24,8 @@
 #include "cli/registry.h"
 
 #if __has_include("ldv/vision/spot.h") && __has_include("ldv/sim/render.h")
+#include <opencv2/imgproc.hpp>
+
 #include "ldv/geometry/pointing.h"
 #include "ldv/sim/ldv_model.h"
 #include "ldv/sim/render.h"
@@ -66,6 +70,10 @@ struct Frames {
   ldv::geom::PanTilt ptu;
   double distance_m = 0.0;
   int focus_step = 0;
+  // Intensity centroid of the noise-free laser-on minus laser-off image: where the spot's light
+  // really is. With speckle it is off the beam centre (the truth pixel), and no detector working
+  // on one frame pair can know by how much; its distance to the truth is the floor of the error.
+  std::optional<Vec2> light_centroid;
 };
 
 // One rig and scene with everything needed to aim, render and know the truth.
@@ -145,6 +153,21 @@ struct Stage {
     after.time_s = time_s + 1.0 / 30.0;
     ro.frame_index = frame_index + 2;
     f.off2 = renderer->render(after, ro);
+    if (f.drawn.drawn) {
+      sim::RenderOptions clean = ro;
+      clean.noise = false;
+      const cv::Mat off_clean = renderer->render(f.view, clean);
+      beam.laser_on = true;
+      clean.beam = beam;
+      const cv::Mat on_clean = renderer->render(f.view, clean);
+      cv::Mat a, b, diff;
+      on_clean.convertTo(a, CV_32FC3);
+      off_clean.convertTo(b, CV_32FC3);
+      cv::Mat ch[3];
+      cv::split(a - b, ch);
+      const cv::Moments m = cv::moments(ch[0] + ch[1] + ch[2], false);
+      if (m.m00 > 0.0) f.light_centroid = Vec2(m.m10 / m.m00, m.m01 / m.m00);
+    }
     return f;
   }
 
@@ -180,9 +203,15 @@ bool eligible(const std::string& name) {
 
 struct Accum {
   int visible = 0, detected = 0, wrong = 0, no_spot_frames = 0, false_detections = 0;
-  double sum2 = 0.0, sum_u = 0.0;
-  void add(const std::optional<ldv::vision::SpotDetection>& d, const Vec2& truth, double match) {
+  double sum2 = 0.0, sum_u = 0.0, floor2 = 0.0;
+  int floor_n = 0;
+  void add(const std::optional<ldv::vision::SpotDetection>& d, const Vec2& truth, double match,
+           const std::optional<Vec2>& light = std::nullopt) {
     ++visible;
+    if (light) {
+      floor2 += (*light - truth).squaredNorm();
+      ++floor_n;
+    }
     if (!d) return;
     const double e = (d->pixel - truth).norm();
     if (e > match) {
@@ -194,6 +223,7 @@ struct Accum {
     sum_u += d->uncertainty_px;
   }
   double rms() const { return detected ? std::sqrt(sum2 / detected) : 0.0; }
+  double floor_rms() const { return floor_n ? std::sqrt(floor2 / floor_n) : 0.0; }
   double rate() const { return visible ? static_cast<double>(detected) / visible : 0.0; }
   double false_rate() const {
     return no_spot_frames ? static_cast<double>(false_detections) / no_spot_frames : 0.0;
@@ -317,6 +347,8 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   };
   nlohmann::json sweep = nlohmann::json::array();
   int not_visible = 0;
+  Accum ours_clean, ours_speckled, paper_clean, paper_speckled;
+  int target_index = 0;
   for (const std::string& scene : {std::string("corridor"), std::string("lab")}) {
     std::unique_ptr<Stage> stage;
     try {
@@ -330,7 +362,9 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
       for (const Eigen::Vector3d& target : aim_points(surf, o.points_per_surface, rng)) {
         const double focal = o.min_focal_px * std::pow(o.max_focal_px / o.min_focal_px, unit(rng));
         const double t = 1.0 + 20.0 * unit(rng);
-        const auto f = stage->shoot(target, focal, 0.0, true, t, frame_index, rng);
+        // Table 3's spot types in turn: a clean focused spot, then a speckled one.
+        const bool speckle = (target_index++ % 2) == 1;
+        const auto f = stage->shoot(target, focal, 0.0, speckle, t, frame_index, rng);
         frame_index += 3;
         if (!f) continue;
         if (!f->truth.visible ||
@@ -341,8 +375,11 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         const vision::SpotSearchRegion ray = stage->epipolar(*f);
         const auto d = vision::detect_spot_difference(f->on, f->off, ray);
         const auto p = vision::detect_spot_paper(f->on, ray);
-        ours_acc.add(d, f->truth.pixel, o.match_px);
+        ours_acc.add(d, f->truth.pixel, o.match_px, f->light_centroid);
         paper_acc.add(p, f->truth.pixel, o.match_px);
+        (speckle ? ours_speckled : ours_clean)
+            .add(d, f->truth.pixel, o.match_px, f->light_centroid);
+        (speckle ? paper_speckled : paper_clean).add(p, f->truth.pixel, o.match_px);
         const int b = bin_of(f->distance_m);
         ours_by_bin[b].add(d, f->truth.pixel, o.match_px);
         paper_by_bin[b].add(p, f->truth.pixel, o.match_px);
@@ -366,6 +403,9 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
                          {"focal_px", stage->truth->intrinsics(f->view.zoom_position).fx_px},
                          {"radius_px", f->drawn.radius_px},
                          {"peak", f->drawn.peak},
+                         {"speckle", speckle},
+                         {"light_centroid_error_px",
+                          f->light_centroid ? (*f->light_centroid - f->truth.pixel).norm() : -1.0},
                          {"ours_error_px", err(d)},
                          {"ours_uncertainty_px", d ? d->uncertainty_px : -1.0},
                          {"paper_error_px", err(p)},
@@ -376,7 +416,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   }
 
   text << "\nSweep: spots on corridor and lab surfaces, seed from the epipolar segment (2-200 m), "
-       << "speckle on, best focus; match within " << o.match_px << " px\n";
+       << "best focus, clean and speckled spots in turn; match within " << o.match_px << " px\n";
   std::snprintf(line, sizeof line, "%-9s %5s | %8s %8s %6s | %8s %8s %6s\n", "dist_m<", "n",
                 "paper_rms", "det", "false", "ours_rms", "det", "false");
   text << line;
@@ -397,6 +437,13 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
                       {"ours_false_detection_rate", acc.false_rate()}});
   }
   text << "(spots not visible from the camera, skipped: " << not_visible << ")\n";
+  std::snprintf(
+      line, sizeof line,
+      "RMS error, clean spots: paper %.3f ours %.3f px; speckled: paper %.3f ours %.3f px "
+      "(the speckled light's own centroid is %.3f px RMS from the beam centre)\n",
+      paper_clean.rms(), ours_clean.rms(), paper_speckled.rms(), ours_speckled.rms(),
+      ours_speckled.floor_rms());
+  text << line;
 
   r.metric("ours_repeat_std_px", mean(ours_stds));
   r.metric("paper_repeat_std_px", mean(paper_stds));
@@ -408,6 +455,13 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   r.metric("paper_detection_rate", paper_acc.rate());
   r.metric("ours_false_detection_rate", ours_acc.false_rate());
   r.metric("paper_false_detection_rate", paper_acc.false_rate());
+  r.metric("ours_rms_error_clean_px", ours_clean.rms());
+  r.metric("ours_rms_error_speckled_px", ours_speckled.rms());
+  r.metric("paper_rms_error_clean_px", paper_clean.rms());
+  r.metric("paper_rms_error_speckled_px", paper_speckled.rms());
+  r.metric("ours_detection_rate_speckled", ours_speckled.rate());
+  // Truth-side floor: RMS distance of the noise-free spot light's centroid from the beam centre.
+  r.metric("speckled_light_centroid_rms_px", ours_speckled.floor_rms());
   r.metric("ours_mean_uncertainty_px",
            ours_acc.detected ? ours_acc.sum_u / ours_acc.detected : 0.0);
   r.target("ours_repeat_std_px", "<= 0.1");

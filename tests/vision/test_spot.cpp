@@ -196,6 +196,42 @@ TEST(PaperSpot, SeedsNearTheSpotAgree) {
   }
 }
 
+// A bright spot on a light wall: the red channel clips at 255 while green and blue keep rising
+// (as on rendered corridor frames). The clipped core still counts as laser light.
+TEST(DifferenceSpot, RedClippedSpotOnLightWallIsFound) {
+  cv::RNG rng(41);
+  cv::Mat bg(kSize, CV_32FC3, cv::Scalar(185, 195, 230));
+  int found = 0;
+  double max_err = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    const double cx = rng.uniform(60.0, 260.0), cy = rng.uniform(60.0, 180.0);
+    cv::Mat on_f = bg.clone();
+    add_spot(on_f, cx, cy, {1.3, 400.0, 0.0, 0.18}, rng);
+    const auto d = detect_spot_difference(expose(on_f, rng), expose(bg, rng), {});
+    if (!d) continue;
+    ++found;
+    max_err = std::max(max_err, (d->pixel - Eigen::Vector2d(cx, cy)).norm());
+  }
+  EXPECT_EQ(found, 10);
+  EXPECT_LT(max_err, 0.3);
+}
+
+// Something that moved between the two frames (a grey or even a reddish edge shifting) darkens
+// pixels beside the ones it brightens: not a spot. A real spot beside it is still found.
+TEST(DifferenceSpot, MovingEdgeIsNotASpotAndDoesNotHideOne) {
+  cv::RNG rng(42);
+  cv::Mat off_f(kSize, CV_32FC3, cv::Scalar(120, 120, 120));
+  cv::Mat on_f = off_f.clone();
+  // A reddish bar (a sleeve) 12 px wide that moved 4 px to the right.
+  cv::rectangle(off_f, cv::Rect(100, 60, 12, 40), cv::Scalar(60, 60, 200), cv::FILLED);
+  cv::rectangle(on_f, cv::Rect(104, 60, 12, 40), cv::Scalar(60, 60, 200), cv::FILLED);
+  EXPECT_FALSE(detect_spot_difference(expose(on_f, rng), expose(off_f, rng), {}));
+  add_spot(on_f, 200.3, 150.6, {1.3, 60.0, 0.0, 0.18}, rng);
+  const auto d = detect_spot_difference(expose(on_f, rng), expose(off_f, rng), {});
+  ASSERT_TRUE(d);
+  EXPECT_LT((d->pixel - Eigen::Vector2d(200.3, 150.6)).norm(), 0.3);
+}
+
 TEST(PaperSpot, AutomaticSeedOnEpipolarBand) {
   cv::RNG rng(32);
   const cv::Mat bg = textured_background(kSize, rng, 10.0);

@@ -288,7 +288,12 @@ std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
     r.whiteness = (mn / 255.0) * (1.0 - saturation);
     const double mean_grad = interior[k] > 0 ? grad[k] / interior[k] : 0.0;
     r.smoothness = 1.0 / (1.0 + mean_grad / 4.0);
-    if (r.area_px >= outline_min_px) {
+  }
+  // Outlines, the costly part (one mask per large region): in parallel over the regions.
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      Region& r = regions[static_cast<std::size_t>(i)];
+      if (r.area_px < outline_min_px || r.area_px == 0) continue;
       const cv::Mat mask = labels(r.bbox) == i;
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, r.bbox.tl());
@@ -301,7 +306,7 @@ std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
         }
       }
     }
-  }
+  });
   return regions;
 }
 

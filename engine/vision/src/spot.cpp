@@ -275,104 +275,154 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
   const double sigma_smooth = sigma * k_norm2;  // ||k1 (x) k1||_2 = ||k1||_2^2
 
   const cv::Mat search = region.mask(size);
-  double peak = 0.0;
-  cv::Point peak_at;
-  cv::minMaxLoc(smooth, nullptr, &peak, nullptr, &peak_at, search);
-  if (peak < std::max(params.detect_sigma * sigma_smooth, params.min_peak)) return std::nullopt;
-
-  // Merge the speckle blobs: everything above a fraction of the peak within merge radius of the
-  // blob holding the peak.
-  const double level = std::max(params.merge_fraction * peak, 3.0 * sigma_smooth);
-  cv::Mat above = smooth > level;
+  const double min_peak = std::max(params.detect_sigma * sigma_smooth, params.min_peak);
+  cv::Mat tried;  // grown region of the last candidate, so the next one is looked for elsewhere
   const int mr = std::max(1, static_cast<int>(std::lround(params.merge_radius_px)));
-  cv::Mat grown;
-  cv::dilate(above, grown,
-             cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * mr + 1, 2 * mr + 1)));
-  cv::Mat comp = cv::Mat::zeros(size.height + 2, size.width + 2, CV_8U);
-  cv::Rect comp_rect;
-  cv::floodFill(grown, comp, peak_at, cv::Scalar(), &comp_rect, cv::Scalar(0), cv::Scalar(0),
-                8 | cv::FLOODFILL_MASK_ONLY | (255 << 8));
-  cv::Mat merged = above & comp(cv::Rect(1, 1, size.width, size.height));
-  const int area = cv::countNonZero(merged(comp_rect));
-  if (area <= 0 || area > params.max_area_px) return std::nullopt;
 
-  // Colour test: a laser adds red; people, lights and shadows change all channels.
-  // Saturated pixels have lost their colour (a bright spot clips to white), so the test uses the
-  // unsaturated halo; a region saturated throughout keeps only the region-size test.
-  double sum_red = 0.0, sum_all = 0.0;
-  int unsaturated = 0;
-  cv::Mat region_signal = cv::max(signal(comp_rect), 0.0);
-  region_signal.setTo(0.0f, merged(comp_rect) == 0);
-  const cv::Moments mo = cv::moments(region_signal, false);
-  for (int y = comp_rect.y; y < comp_rect.br().y; ++y) {
-    const std::uint8_t* m = merged.ptr<std::uint8_t>(y);
-    const cv::Vec3f* d = diff.ptr<cv::Vec3f>(y);
-    for (int x = comp_rect.x; x < comp_rect.br().x; ++x) {
-      if (!m[x]) continue;
-      const cv::Vec3b on_px = laser_on_bgr.at<cv::Vec3b>(y, x);
-      if (std::max({on_px[0], on_px[1], on_px[2]}) >= 250) continue;
-      ++unsaturated;
-      sum_red += d[x][2];
-      sum_all += std::abs(d[x][0]) + std::abs(d[x][1]) + std::abs(d[x][2]);
-    }
-  }
-  if (unsaturated >= 3 && (sum_all <= 0.0 || sum_red / sum_all < params.min_red_fraction))
-    return std::nullopt;
-  if (mo.m00 <= 0.0) return std::nullopt;
+  // One candidate: the peak of the smoothed difference at peak_at, merged with its speckle blobs
+  // and put through the colour and motion tests.
+  auto try_peak = [&](cv::Point peak_at, double peak) -> std::optional<SpotDetection> {
+    // Merge the speckle blobs: everything above a fraction of the peak within merge radius of the
+    // blob holding the peak.
+    const double level = std::max(params.merge_fraction * peak, 3.0 * sigma_smooth);
+    cv::Mat above = smooth > level;
+    cv::Mat grown;
+    cv::dilate(above, grown,
+               cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * mr + 1, 2 * mr + 1)));
+    cv::Mat comp = cv::Mat::zeros(size.height + 2, size.width + 2, CV_8U);
+    cv::Rect comp_rect;
+    cv::floodFill(grown, comp, peak_at, cv::Scalar(), &comp_rect, cv::Scalar(0), cv::Scalar(0),
+                  8 | cv::FLOODFILL_MASK_ONLY | (255 << 8));
+    cv::Mat merged = above & comp(cv::Rect(1, 1, size.width, size.height));
+    tried = comp(cv::Rect(1, 1, size.width, size.height));
+    const int area = cv::countNonZero(merged(comp_rect));
+    if (area <= 0 || area > params.max_area_px) return std::nullopt;
 
-  // Start from the intensity centroid of the merged region; its second moment sizes the window.
-  Eigen::Vector2d c(mo.m10 / mo.m00 + comp_rect.x, mo.m01 / mo.m00 + comp_rect.y);
-  const Eigen::Vector2d c_region = c;
-  const double spot_sigma = std::sqrt(std::max((mo.mu20 + mo.mu02) / (2.0 * mo.m00), 0.25));
-  const double w = std::clamp(params.window_scale * spot_sigma, 1.0, 40.0);
-  const double inv2w2 = 1.0 / (2.0 * w * w);
-  const int half = static_cast<int>(std::ceil(3.0 * w));
-
-  // Fixed point of the Gaussian-windowed centroid: for a symmetric spot it is the centre, and a
-  // uniform offset in the difference (exposure drift) does not move it.
-  double var_x = 0.0, var_y = 0.0, sum_sg = 0.0;
-  for (int it = 0; it < params.centroid_iterations; ++it) {
-    const cv::Rect win =
-        cv::Rect(static_cast<int>(std::floor(c.x())) - half,
-                 static_cast<int>(std::floor(c.y())) - half, 2 * half + 2, 2 * half + 2) &
-        image_rect;
-    double sx = 0.0, sy = 0.0, s = 0.0, vx = 0.0, vy = 0.0;
-    for (int y = win.y; y < win.br().y; ++y) {
-      const float* row = signal.ptr<float>(y);
-      const double dy = y - c.y();
-      for (int x = win.x; x < win.br().x; ++x) {
-        const double dx = x - c.x();
-        const double g = std::exp(-(dx * dx + dy * dy) * inv2w2);
-        const double sg = row[x] * g;
-        sx += sg * x;
-        sy += sg * y;
-        s += sg;
-        vx += g * g * dx * dx;
-        vy += g * g * dy * dy;
+    // Colour test: a laser adds red; people, lights and shadows change all channels. A pixel is
+    // laser-like when its red gain exceeds its green and blue gains by more than the noise, or when
+    // its red channel rose into saturation (a bright spot on a light surface clips red first, while
+    // the green and blue crosstalk keeps growing, so the clipped core has lost its colour but not
+    // its cause). The laser-like share of the region's signal must reach min_red_fraction; noise
+    // in the dim halo only carries the halo's small weight.
+    const double sigma_red = std::max(robust_sigma(ch[2]), 0.5);
+    double laser_like = 0.0, total = 0.0;
+    cv::Mat region_signal = cv::max(signal(comp_rect), 0.0);
+    region_signal.setTo(0.0f, merged(comp_rect) == 0);
+    const cv::Moments mo = cv::moments(region_signal, false);
+    for (int y = comp_rect.y; y < comp_rect.br().y; ++y) {
+      const std::uint8_t* m = merged.ptr<std::uint8_t>(y);
+      const cv::Vec3f* d = diff.ptr<cv::Vec3f>(y);
+      const float* sg = signal.ptr<float>(y);
+      const cv::Vec3b* on_row = laser_on_bgr.ptr<cv::Vec3b>(y);
+      const cv::Vec3b* off_row = laser_off_bgr.ptr<cv::Vec3b>(y);
+      for (int x = comp_rect.x; x < comp_rect.br().x; ++x) {
+        if (!m[x] || sg[x] <= 0.0f) continue;
+        const bool clipped_red = on_row[x][2] >= 250 && off_row[x][2] < 250;
+        const bool red_gain = d[x][2] - std::max(d[x][0], d[x][1]) > 2.5 * sigma_red;
+        total += sg[x];
+        if (clipped_red || red_gain) laser_like += sg[x];
       }
     }
-    if (s <= 0.0) return std::nullopt;
-    const Eigen::Vector2d next(sx / s, sy / s);
-    const double step = (next - c).norm();
-    c = next;
-    var_x = vx;
-    var_y = vy;
-    sum_sg = s;
-    if (step < 1e-4) break;
-  }
-  if (!image_rect.contains(cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y()))))
-    return std::nullopt;
+    if (total <= 0.0 || laser_like < params.min_red_fraction * total) return std::nullopt;
+    // Motion test: a laser only adds light, while anything that moved between the two frames
+    // (a person, a door) also darkens pixels next to where it brightened them. Significant
+    // negative change around the region, against the region's positive signal, rejects it.
+    {
+      const int g = mr + 2;
+      const cv::Rect around = cv::Rect(comp_rect.x - g, comp_rect.y - g, comp_rect.width + 2 * g,
+                                       comp_rect.height + 2 * g) &
+                              image_rect;
+      double negative = 0.0;
+      const float neg_level = static_cast<float>(-3.0 * sigma_smooth);
+      for (int y = around.y; y < around.br().y; ++y) {
+        const float* sm = smooth.ptr<float>(y);
+        for (int x = around.x; x < around.br().x; ++x)
+          if (sm[x] < neg_level) negative -= sm[x];
+      }
+      double positive = 0.0;
+      for (int y = comp_rect.y; y < comp_rect.br().y; ++y) {
+        const float* sm = smooth.ptr<float>(y);
+        const std::uint8_t* m = merged.ptr<std::uint8_t>(y);
+        for (int x = comp_rect.x; x < comp_rect.br().x; ++x)
+          if (m[x]) positive += sm[x];
+      }
+      if (negative > params.max_negative_fraction * positive) return std::nullopt;
+    }
+    if (mo.m00 <= 0.0) return std::nullopt;
 
-  SpotDetection d;
-  d.pixel = c;
-  const double noise_var = sigma * sigma * (var_x + var_y) / (sum_sg * sum_sg);
-  // A speckled spot is asymmetric: the windowed and the region centroid then disagree, and half
-  // of that disagreement is kept as a (heuristic) shape term.
-  const double shape = 0.5 * (c - c_region).norm();
-  d.uncertainty_px = std::sqrt(noise_var + shape * shape);
-  d.score = peak / sigma_smooth;
-  d.area_px = area;
-  return d;
+    // Start from the intensity centroid of the merged region; its second moment sizes the window.
+    Eigen::Vector2d c(mo.m10 / mo.m00 + comp_rect.x, mo.m01 / mo.m00 + comp_rect.y);
+    const Eigen::Vector2d c_region = c;
+    const double spot_sigma = std::sqrt(std::max((mo.mu20 + mo.mu02) / (2.0 * mo.m00), 0.25));
+    const double w = std::clamp(params.window_scale * spot_sigma, 1.0, 40.0);
+    const double inv2w2 = 1.0 / (2.0 * w * w);
+    const int half = static_cast<int>(std::ceil(3.0 * w));
+
+    // Fixed point of the Gaussian-windowed centroid: for a symmetric spot it is the centre, and a
+    // uniform offset in the difference (exposure drift) does not move it.
+    double var_x = 0.0, var_y = 0.0, sum_sg = 0.0;
+    for (int it = 0; it < params.centroid_iterations; ++it) {
+      const cv::Rect win =
+          cv::Rect(static_cast<int>(std::floor(c.x())) - half,
+                   static_cast<int>(std::floor(c.y())) - half, 2 * half + 2, 2 * half + 2) &
+          image_rect;
+      double sx = 0.0, sy = 0.0, s = 0.0, vx = 0.0, vy = 0.0;
+      for (int y = win.y; y < win.br().y; ++y) {
+        const float* row = signal.ptr<float>(y);
+        const double dy = y - c.y();
+        for (int x = win.x; x < win.br().x; ++x) {
+          const double dx = x - c.x();
+          const double g = std::exp(-(dx * dx + dy * dy) * inv2w2);
+          const double sg = row[x] * g;
+          sx += sg * x;
+          sy += sg * y;
+          s += sg;
+          vx += g * g * dx * dx;
+          vy += g * g * dy * dy;
+        }
+      }
+      if (s <= 0.0) return std::nullopt;
+      const Eigen::Vector2d next(sx / s, sy / s);
+      const double step = (next - c).norm();
+      c = next;
+      var_x = vx;
+      var_y = vy;
+      sum_sg = s;
+      if (step < 1e-4) break;
+    }
+    if (!image_rect.contains(cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y()))))
+      return std::nullopt;
+
+    SpotDetection d;
+    d.pixel = c;
+    const double noise_var = sigma * sigma * (var_x + var_y) / (sum_sg * sum_sg);
+    // A speckled spot is asymmetric: the windowed and the region centroid then disagree, and half
+    // of that disagreement is kept as a (heuristic) shape term.
+    const double shape = 0.5 * (c - c_region).norm();
+    d.uncertainty_px = std::sqrt(noise_var + shape * shape);
+    d.score = peak / sigma_smooth;
+    d.area_px = area;
+    return d;
+  };
+
+  // The brightest candidate that passes is the spot; a brighter change that fails the tests (a
+  // person walking through the search band) no longer hides it.
+  cv::Mat remaining = search.clone();
+  for (int k = 0; k < std::max(1, params.max_candidates); ++k) {
+    double peak = 0.0;
+    cv::Point peak_at;
+    cv::minMaxLoc(smooth, nullptr, &peak, nullptr, &peak_at, remaining);
+    if (peak < min_peak) return std::nullopt;
+    tried.release();
+    if (auto d = try_peak(peak_at, peak)) return d;
+    if (tried.empty()) {
+      cv::circle(remaining, peak_at, mr, cv::Scalar(0), cv::FILLED);
+    } else {
+      remaining.setTo(0, tried);
+    }
+    remaining.at<std::uint8_t>(peak_at) = 0;
+  }
+  return std::nullopt;
 }
 
 void SpotBackground::update(const cv::Mat& frame_bgr) {

@@ -135,6 +135,7 @@ void TargetDetector::drop_ghosts(const cv::Mat& frame_bgr) {
       cv::Mat f;
       frame_bgr(roi).convertTo(f, CV_32FC3);
       f.copyTo(background_(roi), m);  // forget the ghost at once
+      foreground_(roi).setTo(0, m);
       continue;
     }
     kept.push_back(box);
@@ -169,10 +170,17 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     foreground_ = selective_foreground(frame_bgr);
   ++frames_;
   detections_.clear();
-  if (frames_ > params_.warmup_frames)
+  if (frames_ > params_.warmup_frames) {
+    if (params_.background == BackgroundKind::selective) {
+      // Ghost test on the separate foreground components, before nearby ones are merged: a
+      // person who walks away from where they stood during warm-up leaves a ghost right beside
+      // them, and merged with it their box is twice as wide. drop_ghosts learns the ghosts into
+      // the background and clears them from the foreground.
+      detections_ = foreground_blobs(foreground_, std::max(4, params_.min_area_px / 4), 0);
+      if (!detections_.empty()) drop_ghosts(frame_bgr);
+    }
     detections_ = foreground_blobs(foreground_, params_.min_area_px, params_.merge_gap_px);
-  if (params_.background == BackgroundKind::selective && !detections_.empty())
-    drop_ghosts(frame_bgr);
+  }
 
   // Greedy association: best IoU pairs first, against each track's predicted box.
   std::vector<cv::Rect> predicted;

@@ -48,9 +48,9 @@ struct BaselineSegmentParams {
 struct FastSegmentParams {
   int downscale = 4;              // mean shift runs on the image reduced by this factor
   int spatial_radius_px = 3;      // at the reduced scale
-  double colour_radius = 9.0;     // Lab units
+  double colour_radius = 6.0;     // Lab units
   int iterations = 6;             // mean-shift iterations per pixel (stops earlier on convergence)
-  double label_distance = 5.0;    // Lab distance joining neighbours after filtering
+  double label_distance = 1.5;    // Lab distance joining neighbours after filtering
   int min_region_px = 64;         // at full resolution
   bool refine_boundaries = true;  // reassign full-resolution boundary pixels by colour
   int threads = 2;                // parallel stripes (the machine has two cores)

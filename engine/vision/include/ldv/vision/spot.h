@@ -62,15 +62,18 @@ std::optional<SpotDetection> detect_spot_paper(const cv::Mat& frame_bgr,
                                                const PaperSpotParams& params = {});
 
 struct DifferenceSpotParams {
-  double detect_sigma = 7.0;       // peak of the smoothed difference must exceed this x noise
-  double min_peak = 6.0;           // ... and this many grey levels (smoothed)
-  double smooth_sigma_px = 1.2;    // pre-smoothing for the peak search only
-  double merge_fraction = 0.15;    // speckle blobs above this fraction of the peak are merged
-  double merge_radius_px = 6.0;    // ... when within this distance of the main blob
-  double min_red_fraction = 0.45;  // red share of the difference energy (rejects grey changes)
-  int max_area_px = 6000;          // a larger changed region is a scene change, not a spot
-  int centroid_iterations = 30;    // windowed-centroid fixed-point iterations
-  double window_scale = 1.5;       // Gaussian window sigma = scale x measured spot sigma
+  double detect_sigma = 7.0;     // peak of the smoothed difference must exceed this x noise
+  double min_peak = 6.0;         // ... and this many grey levels (smoothed)
+  double smooth_sigma_px = 1.2;  // pre-smoothing for the peak search only
+  double merge_fraction = 0.15;  // speckle blobs above this fraction of the peak are merged
+  double merge_radius_px = 6.0;  // ... when within this distance of the main blob
+  double min_red_fraction =
+      0.5;                 // laser-like (red-gain) share of the signal (rejects grey changes)
+  int max_area_px = 6000;  // a larger changed region is a scene change, not a spot
+  double max_negative_fraction = 0.2;  // darkening around the region (motion) vs its signal
+  int max_candidates = 4;              // peaks tried, brightest first, until one passes the tests
+  int centroid_iterations = 30;        // windowed-centroid fixed-point iterations
+  double window_scale = 1.5;           // Gaussian window sigma = scale x measured spot sigma
 };
 
 // Laser-on frame minus laser-off frame (same camera pose, ideally consecutive frames).
