@@ -43,7 +43,7 @@ struct Options {
                             // by hand, the paper's R_U0 = I assumption)
   bool synthetic = false;
   // Simulator run (the procedure as ldv-engine calibrate runs it).
-  int views_per_zoom = 4, boards = 4, spots_per_side = 5, focus_targets = 6, plane_grid = 6;
+  int views_per_zoom = 4, boards = 6, spots_per_side = 5, focus_targets = 6, plane_grid = 6;
   int depth_points_side = 3;   // validation spots per target: a grid on its face
   int plane_points_side = 10;  // plane experiment: a grid on the whiteboard
 };

@@ -26,7 +26,7 @@ struct Options {
   std::string out = "calib.yaml";
   std::uint64_t seed = 1;
   int views_per_zoom = 4;
-  int boards = 4;
+  int boards = 6;
   int spots_per_side = 5;
   int focus_targets = 6;
   int plane_grid = 6;

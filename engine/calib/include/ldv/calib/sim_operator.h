@@ -6,7 +6,7 @@
 // What the scripted operator does, as a person in the lab would:
 //   * places the checkerboard (the simulator's movable board) in front of the camera at a distance
 //     that fills about half the image at each zoom, tilted differently for every view, and within
-//     the laser's reach (3-6.5 m, facing between camera and mirror) for the extrinsics;
+//     the laser's reach (3-12 m, facing between camera and mirror) for the extrinsics;
 //   * turns the camera to the board or target (looking at it, i.e. with the scene's geometry) and
 //     picks a zoom among the calibrated ones;
 //   * clicks the retro-reflective targets of the lab scene (Table 2 distances) and a grid on the
@@ -108,10 +108,12 @@ class SimOperator final : public CalibrationOperator {
 
   std::optional<CameraAim> place_board_for_extrinsics(int index, int,
                                                       const std::vector<int>& zooms) override {
+    // 3-12 m: the far boards (through the lab's open front) give the laser ray's direction a
+    // long lever arm; the near ones the mirror's offset.
     static const double spots[6][5] = {
-        {0.3, -1.3, 3.0, 0.35, 0.15},    {-0.35, -1.0, 4.0, -0.3, 0.2},
-        {0.8, -1.55, 5.0, 0.25, -0.25},  {0.05, -1.2, 6.5, -0.2, -0.15},
-        {0.55, -0.95, 3.6, -0.35, -0.2}, {-0.25, -1.5, 5.6, 0.3, 0.25}};
+        {0.3, -1.3, 3.0, 0.35, 0.15},    {-0.35, -1.0, 4.5, -0.3, 0.2},
+        {0.8, -1.55, 6.0, 0.25, -0.25},  {0.05, -1.2, 8.5, -0.2, -0.15},
+        {0.6, -0.95, 10.0, -0.35, -0.2}, {-0.3, -1.5, 12.0, 0.3, 0.25}};
     const auto& b = spots[index % 6];
     const Eigen::Vector3d centre(b[0], b[1], b[2]);
     // Face between the camera and the mirror so that both see it well.
