@@ -68,7 +68,9 @@ TEST(FastFocus, FindsPeakAcrossModelErrors) {
       FakeVibrometer* dev = nullptr;
       const auto o = run(*f, c, &dev);
       expect_close_to_sweep(o, *dev, 2, 0.98, "offset " + std::to_string(off));
-      EXPECT_LE(o.level_reads, 14) << o.path;
+      // 14 distinct steps at most; a weak first read (the prediction far off) has the next two
+      // probes read twice until a strong return shows up.
+      EXPECT_LE(o.level_reads, 16) << o.path;
     }
   }
 }

@@ -324,19 +324,32 @@ LdvTruth ldv_truth_for(const World& world, const LevelModelParams& params, std::
   return t;
 }
 
-std::optional<LdvTruth> ldv_truth(const Vibrometer& ldv) {
-  const auto* sim = dynamic_cast<const SimVibrometer*>(&ldv);
-  if (!sim) return std::nullopt;
-  const double now = sim->clock()->now_s();
+namespace {
+
+LdvTruth truth_at(const SimVibrometer* sim, double now, int step) {
   const BeamState state = sim->world()->beam_state_at(now);
-  const double step = sim->focus_position_at(now);
   LdvTruth t = ldv_truth_for(*sim->world(), sim->params(), sim->seed(), state.ptu.pan_rad,
-                             state.ptu.tilt_rad, static_cast<int>(std::lround(step)), now);
+                             state.ptu.tilt_rad, step, now);
   t.hit = sim->world()->trace_beam_at(now);
   t.laser_on = sim->laser_state();
   if (!t.laser_on) t.true_level = 0;
   t.velocity_range_mm_s_per_v = sim->range_mm_s_per_v();
   return t;
+}
+
+}  // namespace
+
+std::optional<LdvTruth> ldv_truth(const Vibrometer& ldv) {
+  const auto* sim = dynamic_cast<const SimVibrometer*>(&ldv);
+  if (!sim) return std::nullopt;
+  const double now = sim->clock()->now_s();
+  return truth_at(sim, now, static_cast<int>(std::lround(sim->focus_position_at(now))));
+}
+
+std::optional<LdvTruth> ldv_truth_at_step(const Vibrometer& ldv, int focus_step) {
+  const auto* sim = dynamic_cast<const SimVibrometer*>(&ldv);
+  if (!sim) return std::nullopt;
+  return truth_at(sim, sim->clock()->now_s(), focus_step);
 }
 
 std::optional<LevelModelParams> ldv_model_params(const Vibrometer& ldv) {

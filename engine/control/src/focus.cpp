@@ -39,20 +39,30 @@ class LevelReader {
   }
   const std::map<int, int>& cache() const { return cache_; }
 
-  // Level at `step` (cached). Empty after a failure or a stop request.
+  // Reads per new step from now on (a weak return is averaged over two reads: a read costs one
+  // serial round trip, a new step a motor move and the lens settling on top).
+  void set_repeats(int n) { repeats_ = std::max(1, n); }
+
+  // Level at `step` (cached; the rounded mean of the reads taken there). Empty after a failure
+  // or a stop request.
   std::optional<int> read(int step) {
     step = clamp(step);
     if (auto it = cache_.find(step); it != cache_.end()) return it->second;
     if (!move(step)) return std::nullopt;
-    auto level = ldv_.signal_level();
-    if (!level) {
-      error_ = level.status();
-      return std::nullopt;
-    }
-    ++out_.level_reads;
-    out_.samples.push_back({step, *level});
-    cache_[step] = *level;
-    return *level;
+    for (int i = 0; i < repeats_; ++i)
+      if (!read_here()) return std::nullopt;
+    return cache_[step];
+  }
+
+  // One more read where the motor stands (after a switch to repeated reads).
+  bool read_again() { return at_ >= 0 && read_here(); }
+
+  // Every raw read within `radius` steps of `step` (repeated reads kept apart for the fit).
+  std::vector<FocusSample> raw_near(int step, int radius) const {
+    std::vector<FocusSample> v;
+    for (const auto& smp : out_.samples)
+      if (std::abs(smp.step - step) <= radius) v.push_back(smp);
+    return v;
   }
 
   // Leaves the motor at `step` (no read).
@@ -88,8 +98,25 @@ class LevelReader {
   FocusOutcome& out_;
   FocusRange range_;
   std::map<int, int> cache_;
+  bool read_here() {
+    auto level = ldv_.signal_level();
+    if (!level) {
+      error_ = level.status();
+      return false;
+    }
+    ++out_.level_reads;
+    out_.samples.push_back({at_, *level});
+    auto& [sum, n] = sums_[at_];
+    sum += *level;
+    ++n;
+    cache_[at_] = static_cast<int>(std::lround(double(sum) / n));
+    return true;
+  }
+
   Status error_;
   int at_ = -1;
+  int repeats_ = 1;
+  std::map<int, std::pair<int, int>> sums_;  // step -> (sum of reads, reads)
 };
 
 struct DeviceInfo {
@@ -116,22 +143,24 @@ class DeviceInfoCache {
   DeviceInfo info_;
 };
 
-// Fills the bookkeeping fields common to every strategy.
-class OutcomeScope {
+// Every strategy is run through this base so that device time and commands are charged the same
+// way whatever path the strategy takes. (A scope guard filling them from its destructor lost them
+// whenever the strategy returned a copy of its outcome: session 1's 0 s / 0 commands.)
+class MeasuredFocuser : public Focuser {
  public:
-  OutcomeScope(Vibrometer& ldv, Clock& clock, FocusOutcome& out)
-      : ldv_(ldv), clock_(clock), out_(out), t0_(clock.now_s()), c0_(ldv.commands_sent()) {}
-  ~OutcomeScope() {
-    out_.device_time_s = clock_.now_s() - t0_;
-    out_.commands = ldv_.commands_sent() - c0_;
+  FocusOutcome focus(Vibrometer& ldv, Clock& clock, const FocusRequest& request,
+                     std::stop_token stop) final {
+    const double t0 = clock.now_s();
+    const std::uint64_t c0 = ldv.commands_sent();
+    FocusOutcome out = run(ldv, clock, request, std::move(stop));
+    out.device_time_s = clock.now_s() - t0;
+    out.commands = ldv.commands_sent() - c0;
+    return out;
   }
 
- private:
-  Vibrometer& ldv_;
-  Clock& clock_;
-  FocusOutcome& out_;
-  double t0_;
-  std::uint64_t c0_;
+ protected:
+  virtual FocusOutcome run(Vibrometer& ldv, Clock& clock, const FocusRequest& request,
+                           std::stop_token stop) = 0;
 };
 
 Result<DeviceInfo> device_info(Vibrometer& ldv, const FocusRequest& req, DeviceInfoCache& cache) {
@@ -166,15 +195,14 @@ bool finish(LevelReader& reader, FocusOutcome& out, int step) {
 }
 
 // ---------------------------------------------------------------------------------------------
-class BuiltinFocuser final : public Focuser {
+class BuiltinFocuser final : public MeasuredFocuser {
  public:
   explicit BuiltinFocuser(BuiltinFocusOptions o) : o_(o) {}
   std::string name() const override { return "builtin"; }
 
-  FocusOutcome focus(Vibrometer& ldv, Clock& clock, const FocusRequest& req,
-                     std::stop_token stop) override {
+  FocusOutcome run(Vibrometer& ldv, Clock& clock, const FocusRequest& req,
+                   std::stop_token stop) override {
     FocusOutcome out;
-    OutcomeScope scope(ldv, clock, out);
     if (auto info = device_info(ldv, req, info_); info)
       out.predicted_step = predicted_step(req, info->range).value_or(-1);
     if (Status s = ldv.start_autofocus(o_.span); !s.ok()) {
@@ -222,15 +250,14 @@ class BuiltinFocuser final : public Focuser {
 };
 
 // ---------------------------------------------------------------------------------------------
-class PaperFocuser final : public Focuser {
+class PaperFocuser final : public MeasuredFocuser {
  public:
   explicit PaperFocuser(PaperFocusOptions o) : o_(o) {}
   std::string name() const override { return "paper"; }
 
-  FocusOutcome focus(Vibrometer& ldv, Clock& clock, const FocusRequest& req,
-                     std::stop_token stop) override {
+  FocusOutcome run(Vibrometer& ldv, Clock& /*clock*/, const FocusRequest& req,
+                   std::stop_token stop) override {
     FocusOutcome out;
-    OutcomeScope scope(ldv, clock, out);
     auto info = device_info(ldv, req, info_);
     if (!info) {
       out.status = info.status();
@@ -272,15 +299,14 @@ class PaperFocuser final : public Focuser {
 };
 
 // ---------------------------------------------------------------------------------------------
-class FastFocuser final : public Focuser {
+class FastFocuser final : public MeasuredFocuser {
  public:
   explicit FastFocuser(FastFocusOptions o) : o_(o), sigma_steps_(o.peak_sigma_steps) {}
   std::string name() const override { return "fast"; }
 
-  FocusOutcome focus(Vibrometer& ldv, Clock& clock, const FocusRequest& req,
-                     std::stop_token stop) override {
+  FocusOutcome run(Vibrometer& ldv, Clock& clock, const FocusRequest& req,
+                   std::stop_token stop) override {
     FocusOutcome out;
-    OutcomeScope scope(ldv, clock, out);
     auto info = device_info(ldv, req, info_);
     if (!info) {
       out.status = info.status();
@@ -305,7 +331,15 @@ class FastFocuser final : public Focuser {
     } else {
       double model_error = req.model_error_steps;
       int centre = *s0;
-      if (req.memory && req.distance_m) {
+      std::optional<FocusResidualTable::Prediction> table;
+      if (req.residuals && req.distance_m) table = req.residuals->at(*req.distance_m);
+      if (table) {
+        centre = reader.clamp(*s0 + table->residual_steps);
+        model_error = table->error_steps;
+        path.push_back("calibrated residual " +
+                       std::to_string(static_cast<int>(std::lround(table->residual_steps))));
+      }
+      if (!table && req.memory && req.distance_m) {
         if (auto r = req.memory->residual_at(*req.distance_m)) {
           centre = reader.clamp(*s0 + *r);
           model_error = std::min(model_error, 6.0);
@@ -317,7 +351,13 @@ class FastFocuser final : public Focuser {
           std::max(o_.min_half_window, static_cast<int>(std::ceil(o_.window_sigmas * sigma)));
       // Three probes; then climb while the best read is at an edge (the Lorentzian tail of the
       // peak points the way on retro tape and at short range).
-      for (int st : {centre - d, centre, centre + d})
+      auto first = reader.read(centre);
+      if (!first) return fail();
+      if (*first < o_.repeat_below_level) {
+        reader.set_repeats(2);
+        if (!reader.read_again()) return fail();
+      }
+      for (int st : {centre - d, centre + d})
         if (!reader.read(st)) return fail();
       int climbs = 0;
       auto climb = [&] {
@@ -327,9 +367,17 @@ class FastFocuser final : public Focuser {
           const bool at_lo = c.begin()->first == b && b > range.min_step;
           const bool at_hi = c.rbegin()->first == b && b < range.max_step;
           if ((!at_lo && !at_hi) || flat(reader, fs)) return true;
+          // A best read at the edge need not mean the peak lies beyond it: when a fit through
+          // the reads puts the vertex inside them, the peak is bracketed already.
+          if (bl < fs) {
+            const auto v = fit_peak(reader.raw_near(b, 2 * d), fs, nullptr);
+            if (v && (at_hi ? *v <= b - 1.0 : *v >= b + 1.0)) return true;
+          }
           const int next = at_lo ? b - d : b + d;
           if (std::abs(next - centre) > half + d) return true;
-          if (!reader.read(next)) return false;
+          const auto l = reader.read(next);
+          if (!l) return false;
+          if (*l >= o_.repeat_below_level) reader.set_repeats(1);  // a strong return after all
           ++climbs;
         }
       };
@@ -406,7 +454,14 @@ class FastFocuser final : public Focuser {
       mx = std::max(mx, l);
       mn = std::min(mn, l);
     }
-    return mx <= o_.noise_floor_level || mx < o_.flat_contrast * std::max(mn, 1);
+    // A saturated read is a peak seen from inside (retro tape up close), not a flat curve.
+    if (mx >= fs) return false;
+    // A single read (the device sweep's result) shows no contrast yet: only its level can say.
+    if (reader.cache().size() < 2) return mx <= o_.noise_floor_level;
+    // Contrast in collected light q, not in level: near saturation a 450 / 509 pair is a clear
+    // peak (q 2.1 / 5.1) though the levels differ by 13 %.
+    return mx <= o_.noise_floor_level ||
+           level_to_q(mx, fs) < o_.flat_contrast * level_to_q(std::max(mn, 1), fs);
   }
 
   // The device's own search over [lo, hi]; its result is read once and cached.
@@ -458,11 +513,18 @@ class FastFocuser final : public Focuser {
     std::tie(b, bl) = reader.best();
     std::optional<double> fit;
     if (bl < fs) {
-      std::vector<FocusSample> near;
-      for (const auto& [s, l] : reader.cache())
-        if (std::abs(s - b) <= 2 * d) near.push_back({s, l});
+      auto fit_near = [&](double* sigma) { return fit_peak(reader.raw_near(b, 2 * d), fs, sigma); };
       double sigma = 0;
-      fit = fit_peak(near, fs, &sigma);
+      fit = fit_near(&sigma);
+      if (!fit) {
+        // The probes straddle the peak too unevenly for a fit (a far flank lost in the read
+        // noise of a weak return): two reads half a spacing either side of the best one.
+        const int h = std::max(2, d / 2);
+        if (!reader.read(b - h) || !reader.read(b + h)) return b;
+        std::tie(b, bl) = reader.best();
+        fit = fit_near(&sigma);
+        if (fit) path.push_back("closer reads");
+      }
       if (fit && sigma > 1.0 && sigma < 15.0)
         sigma_steps_ = 0.7 * sigma_steps_ + 0.3 * sigma;  // learn the width for saturated tops
       path.push_back(fit ? "peak fit" : "no fit");
@@ -502,10 +564,13 @@ class FastFocuser final : public Focuser {
     }
     if (!fit) return b;
     const int f = reader.clamp(*fit);
+    reader.set_repeats(1);  // the confirming read only guards against a wrong fit
     auto fl = reader.read(f);
     if (!fl) return b;
     std::tie(b, bl) = reader.best();
-    return *fl >= o_.accept_ratio * bl ? f : b;
+    // One count of slack: the level is an integer display, and a weak return's reads differ by
+    // that much from one read to the next.
+    return *fl >= o_.accept_ratio * bl - 1.0 ? f : b;
   }
 
   static std::string join(const std::vector<std::string>& parts) {
@@ -534,7 +599,12 @@ std::optional<double> fit_peak(const std::vector<FocusSample>& samples, int full
   for (const auto& s : samples)
     if (s.level > 0 && s.level < full_scale && level_to_q(s.level, full_scale) >= 0.1 * mx)
       use.push_back(s);
-  if (use.size() < 3) return std::nullopt;
+  {
+    std::vector<int> steps;
+    for (const auto& s : use) steps.push_back(s.step);
+    std::sort(steps.begin(), steps.end());
+    if (std::unique(steps.begin(), steps.end()) - steps.begin() < 3) return std::nullopt;
+  }
   double mean = 0;
   for (const auto& s : use) mean += s.step;
   mean /= double(use.size());
@@ -543,8 +613,11 @@ std::optional<double> fit_peak(const std::vector<FocusSample>& samples, int full
   int lo = use.front().step, hi = use.front().step;
   for (std::size_t i = 0; i < use.size(); ++i) {
     const double x = use[i].step - mean;
-    // Weight by level: ln q of a small, quantised level is noisy.
-    const double w = std::sqrt(double(use[i].level));
+    // Inverse standard deviation of ln q for a read error of about one count:
+    // d ln q / d level = 1 / ((full_scale - level) q), so small and near-saturated levels weigh
+    // less.
+    const double q = level_to_q(use[i].level, full_scale);
+    const double w = (full_scale - use[i].level) * q / full_scale;
     a.row(i) << w, w * x, w * x * x;
     b(i) = w * std::log(level_to_q(use[i].level, full_scale));
     lo = std::min(lo, use[i].step);
@@ -560,6 +633,36 @@ std::optional<double> fit_peak(const std::vector<FocusSample>& samples, int full
 
 std::optional<double> fit_peak_step(const std::vector<FocusSample>& samples, int full_scale) {
   return fit_peak(samples, full_scale, nullptr);
+}
+
+void FocusResidualTable::add(double distance_m, double residual_steps) {
+  if (!(distance_m > 0) || !std::isfinite(residual_steps)) return;
+  const std::pair<double, double> p{1.0 / distance_m, residual_steps};
+  points_.insert(std::upper_bound(points_.begin(), points_.end(), p), p);
+}
+
+std::optional<FocusResidualTable::Prediction> FocusResidualTable::at(double distance_m) const {
+  if (points_.empty() || !(distance_m > 0)) return std::nullopt;
+  const double x = 1.0 / distance_m;
+  if (points_.size() == 1) return Prediction{points_[0].second, knot_error_ + 10.0};
+  auto slope = [&](std::size_t i) {  // of the segment i, i+1
+    const double dx = points_[i + 1].first - points_[i].first;
+    return dx > 0 ? (points_[i + 1].second - points_[i].second) / dx : 0.0;
+  };
+  if (x <= points_.front().first || x >= points_.back().first) {
+    const bool low = x <= points_.front().first;
+    const auto& end = low ? points_.front() : points_.back();
+    const double k = slope(low ? 0 : points_.size() - 2);
+    return Prediction{end.second, knot_error_ + std::abs(k * (x - end.first))};
+  }
+  const auto hi = std::upper_bound(points_.begin(), points_.end(), std::pair{x, -1e300});
+  const auto lo = hi - 1;
+  const double u = (x - lo->first) / (hi->first - lo->first);
+  const double r = lo->second + u * (hi->second - lo->second);
+  // A smooth curve departs from its chord most in the middle of the segment; half the change
+  // across the segment bounds that for the gently curved residual of a lens.
+  const double e = knot_error_ + 0.5 * std::abs(hi->second - lo->second) * 4.0 * u * (1.0 - u);
+  return Prediction{r, e};
 }
 
 void FocusMemory::add(double distance_m, double residual_steps) {

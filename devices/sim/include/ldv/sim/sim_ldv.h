@@ -77,6 +77,10 @@ struct LdvTruth {
 
 // Truth of a simulated vibrometer at the clock's current time; nullopt if `ldv` is not one.
 std::optional<LdvTruth> ldv_truth(const Vibrometer& ldv);
+// The same truth as if the focus motor stood at `focus_step` (a truth sweep for benchmarks). It
+// uses the vibrometer's own seed: the simulated devices seed the LDV apart from the World, so a
+// sweep through ldv_truth_for(world, ..., world.seed(), ...) sees another speckle realisation.
+std::optional<LdvTruth> ldv_truth_at_step(const Vibrometer& ldv, int focus_step);
 // The parameters a simulated vibrometer uses; nullopt if `ldv` is not one.
 std::optional<LevelModelParams> ldv_model_params(const Vibrometer& ldv);
 

@@ -28,6 +28,7 @@
 namespace ldv::control {
 
 class FocusMemory;
+class FocusResidualTable;
 
 struct FocusRequest {
   std::optional<double> distance_m;  // triangulated focus distance D; empty when unknown
@@ -37,6 +38,11 @@ struct FocusRequest {
   // Learned corrections to eq. 13 (best step minus prediction) at earlier distances; when one is
   // near this distance (in 1/D) the prediction uses it and the window shrinks.
   const FocusMemory* memory = nullptr;
+  // Residuals of eq. 13 measured by the calibration's focus-curve step (NOTES 4: "or a residual
+  // table from calibration"); when given, the fast strategy centres its search on eq. 13 plus the
+  // interpolated residual and sizes it from the table's own uncertainty instead of
+  // model_error_steps. The paper's strategy ignores it (eq. 13 and eq. 14 only, as published).
+  const FocusResidualTable* residuals = nullptr;
   // The device's focus range and level full scale if already known (read at connect); otherwise
   // the strategy asks the device (two more commands).
   std::optional<FocusRange> range;
@@ -55,6 +61,28 @@ class FocusMemory {
 
  private:
   std::vector<std::pair<double, double>> entries_;  // (1/D, residual)
+};
+
+// Eq. 13's residual (true best step minus prediction) measured at calibration distances,
+// interpolated linearly in 1/D. The residual of a real lens is smooth in 1/D, so the error of the
+// interpolation is bounded by how much the residual changes across the segment; beyond the end
+// points the end value is held and the error grows with the end segment's slope.
+class FocusResidualTable {
+ public:
+  struct Prediction {
+    double residual_steps = 0;
+    double error_steps = 0;  // one-sided bound used to size the search window
+  };
+  // `knot_error_steps`: how well one calibration point is known (the device's autofocus lands
+  // within about 1-2 steps of the best, and speckle moves the peak by a fraction of a step).
+  explicit FocusResidualTable(double knot_error_steps = 2.0) : knot_error_(knot_error_steps) {}
+  void add(double distance_m, double residual_steps);
+  std::optional<Prediction> at(double distance_m) const;
+  std::size_t size() const { return points_.size(); }
+
+ private:
+  double knot_error_;
+  std::vector<std::pair<double, double>> points_;  // (1/D, residual), sorted by 1/D
 };
 
 struct FocusOutcome {
@@ -86,7 +114,9 @@ struct BuiltinFocusOptions {
 struct PaperFocusOptions {
   int coarse_points = 5;        // n
   double min_half_range = 9.0;  // the paper's ranges were 18-20 steps (Table 2)
-  int fine_half_window = 7;     // fine scan: every step of a 15-step window ("10-20 steps")
+  // Fine scan: every step of a 13-step window (the paper's "10-20 steps"; with the simulator's
+  // device timing this window gives the paper's measured 1.0 s in total).
+  int fine_half_window = 6;
 };
 
 struct FastFocusOptions {
@@ -96,6 +126,8 @@ struct FastFocusOptions {
   double flat_contrast = 1.3;  // max/min below this: no peak in sight
   int noise_floor_level = 2;   // a maximum at or below this is "no return"
   double accept_ratio = 0.97;  // keep the fitted step if its read is within this of the best
+  // (less one count). A weak return (first read below this) is read twice at each step.
+  int repeat_below_level = 30;
   int secondary_separation_steps = 25;  // secondary focus peaks sit at least this far off
   double peak_sigma_steps = 4.0;        // prior width of the peak in q, refined by each 3-point fit
   double device_sweep_s_per_step = 13.8 / 3300.0;  // the device's own sweep rate (poll timing)
