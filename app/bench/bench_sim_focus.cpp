@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <random>
 #include <sstream>
 #include <vector>
 
@@ -26,7 +27,7 @@ struct Options {
   std::string lab = "lab";
   std::string corridor = "corridor";
   double poll_period_s = 0.25;  // how often the host asks for the autofocus result
-  int points_per_surface = 7;
+  int points_per_surface = 10;
   int render_frames = 40;
 };
 
@@ -206,29 +207,48 @@ LDV_REGISTER_COMMAND(
             make_sim_devices_from_scene(scene_path(o->corridor), clock2, o->seed, &corridor);
         nlohmann::json surf = nlohmann::json::array();
         double min_level = 1e9, max_level = -1;
-        text << "\nUntreated corridor surfaces at 22-35 m: built-in focus at "
+        int occluded = 0;
+        text << "\nUntreated corridor surfaces at 22-35 m: built-in focus at up to "
              << o->points_per_surface
-             << " spots each (mean level)\n\n| surface | distance (m) | levels | mean |\n"
+             << " random spots each (mean level)\n\n| surface | distance (m) | levels | mean |\n"
                 "|---|---|---|---|\n";
         for (const SurfaceSpec& s : corridor->scene().surfaces) {
           if (s.optics.retro_reflective) continue;
-          const Eigen::Vector3d centre = surface_centre(s);
-          // Spots on a small cross around the centre, kept only if the beam lands on s itself.
+          // Random spots over the whole surface (seeded), kept if the beam lands on s itself at
+          // 22-35 m facing it within 60 degrees. A spot where a person walked through the beam
+          // during the 15 s sweep is not a reading of the surface: it is counted and dropped
+          // (session 1's 0 on the chalkboard stand was the person, not the surface).
           std::vector<int> levels;
           double dist = 0;
-          for (int k = 0; k < o->points_per_surface; ++k) {
-            const double a = 2.0 * ldv::geom::kPi * k / o->points_per_surface;
-            const Eigen::Vector3d p =
-                centre + (k == 0 ? Eigen::Vector3d::Zero()
-                                 : Eigen::Vector3d(0.08 * std::cos(a), 0.08 * std::sin(a), 0));
+          std::mt19937 rng(static_cast<unsigned>(o->seed * 1000 + s.id));
+          std::uniform_real_distribution<double> u01(0.03, 0.97), pm1(-0.97, 0.97);
+          for (int tries = 0; tries < 60 && int(levels.size()) < o->points_per_surface; ++tries) {
+            Eigen::Vector3d p;
+            if (s.shape == ShapeKind::quad) {
+              p = s.corner_world + u01(rng) * s.edge_u_world + u01(rng) * s.edge_v_world;
+            } else {
+              const Eigen::Vector3d h = s.box_half_extents_m;
+              p = s.box_center_world + s.box_rotation * Eigen::Vector3d(pm1(rng) * h.x(),
+                                                                        pm1(rng) * h.y(),
+                                                                        pm1(rng) * h.z());
+            }
             ldv::geom::PanTilt angles;
             if (!aim(c, *corridor, p, &angles)) continue;
             const auto t = ldv_truth(*c.ldv);
             if (!t || !t->hit.hit || t->hit.surface_id != s.id) continue;
             if (t->distance_m < 22.0 || t->distance_m > 35.0 || t->hit.incidence_cos < 0.5)
               continue;
+            const double t0 = clock2->now_s();
             const AutofocusRun af = run_builtin_autofocus(c, o->poll_period_s);
             if (!af.ok) continue;
+            const auto pos = corridor->beam_state_at(clock2->now_s()).ptu;
+            bool person = false;
+            for (double tt = t0; tt <= clock2->now_s() + 1e-9 && !person; tt += 0.05)
+              person = corridor->trace_beam(pos.pan_rad, pos.tilt_rad, tt).person_id >= 0;
+            if (person) {
+              ++occluded;
+              continue;
+            }
             levels.push_back(af.level);
             dist = t->distance_m;
           }
@@ -248,7 +268,9 @@ LDV_REGISTER_COMMAND(
                           {"q_times_distance_m", s.optics.return_q_times_distance_m}});
         }
         r.details["untreated_30m"] = surf;
-        text << "(Table 4 prints 11-21 for these surfaces at 23-31 m.)\n";
+        text << "(Table 4 prints 11-21 for these surfaces at 23-31 m.) " << occluded
+             << " spots dropped: the person walked through the beam during the sweep.\n";
+        r.details["spots_occluded_by_person"] = occluded;
 
         // ---- render speed -----------------------------------------------------------------
         double fps = 0;
