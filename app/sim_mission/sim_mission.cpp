@@ -24,33 +24,20 @@
 namespace ldv::app {
 namespace {
 
-// Truth at a candidate, read after the mission: the sim PTU is moved back to the candidate's
-// angles and the LDV's truth queried at the same spots the mission read.
-CandidateTruth truth_at(DeviceSet& d, const control::MissionCandidate& c, int reads) {
+// Truth at a candidate, read while the mission has the PTU on the candidate's spot (the person
+// may stand elsewhere later): what the beam hits, the true distance and best step, and the level
+// expected at best focus there without speckle (the candidates' ranking is judged on it; the
+// mission's reads average a few speckle realisations to estimate the same thing).
+CandidateTruth truth_now(const Vibrometer& ldv) {
   CandidateTruth t;
-  const auto lim = d.ptu->limits();
-  const double rp = lim ? lim->pan_resolution_rad : 0, rt = lim ? lim->tilt_resolution_rad : 0;
-  const geom::PanTilt offsets[] = {{0, 0}, {rp, 0}, {0, rt}, {-rp, 0}};
-  double sum = 0;
-  int n = 0;
-  for (int i = 0; i < std::max(1, reads); ++i) {
-    const geom::PanTilt o = offsets[i % 4];
-    if (!d.ptu->move_to(c.ptu.pan_rad + o.pan_rad, c.ptu.tilt_rad + o.tilt_rad).ok() ||
-        !d.ptu->await_motion(30).ok())
-      continue;
-    const auto lt = sim::ldv_truth(*d.ldv);
-    if (!lt || !lt->hit.hit) continue;
-    if (i == 0) {
-      t.hit = true;
-      t.surface =
-          lt->hit.surface ? lt->hit.surface->name : (lt->hit.person_id >= 0 ? "PERSON" : "?");
-      t.distance_m = lt->distance_m;
-      t.best_focus_step = lt->best_focus_step;
-    }
-    sum += lt->best_level;
-    ++n;
-  }
-  t.best_level = n ? sum / n : 0;
+  const auto lt = sim::ldv_truth(ldv);
+  if (!lt || !lt->hit.hit) return t;
+  t.hit = true;
+  t.surface = lt->hit.surface ? lt->hit.surface->name : (lt->hit.person_id >= 0 ? "PERSON" : "?");
+  t.distance_m = lt->distance_m;
+  t.best_focus_step = lt->best_focus_step;
+  t.best_level = lt->best_level;
+  t.mean_level_at_best = lt->mean_level_at_best;
   return t;
 }
 
@@ -113,6 +100,13 @@ Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
     };
   }
 #endif
+  hooks.on_measured = [&](std::size_t selection, const control::MissionCandidate& c) {
+    if (out.truth.size() <= selection) out.truth.resize(selection + 1);
+    auto& row = out.truth[selection];
+    const std::size_t i = std::size_t(std::stoi(c.label.substr(1))) - 1;
+    if (row.size() <= i) row.resize(i + 1);
+    if (c.pointed) row[i] = truth_now(*d.ldv);
+  };
   out.report = control::run_mission(d, calib, config.mission, hooks);
 #ifdef LDV_SIM_MISSION_HAS_AUDIO
   if (recorder) {
@@ -120,18 +114,15 @@ Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
     if (Status s = recorder->close(); !s.ok()) return s;
   }
 #endif
-  // Truth, now that the mission is over.
-  for (const auto& sel : out.report.selections) {
-    std::vector<CandidateTruth> row;
-    for (const auto& c : sel.candidates)
-      row.push_back(c.pointed ? truth_at(d, c, config.mission.level_reads) : CandidateTruth{});
-    out.truth.push_back(row);
-  }
+  out.truth.resize(out.report.selections.size());
+  for (std::size_t k = 0; k < out.truth.size(); ++k)
+    out.truth[k].resize(out.report.selections[k].candidates.size());
   if (!out.report.selections.empty() && !out.truth.empty()) {
     const auto& row = out.truth.front();
     for (std::size_t i = 0; i < row.size(); ++i)
-      if (row[i].hit && (out.truly_best_first < 0 ||
-                         row[i].best_level > row[std::size_t(out.truly_best_first)].best_level))
+      if (row[i].hit &&
+          (out.truly_best_first < 0 ||
+           row[i].mean_level_at_best > row[std::size_t(out.truly_best_first)].mean_level_at_best))
         out.truly_best_first = int(i);
     out.chose_truly_best_first =
         out.truly_best_first >= 0 && out.report.selections.front().chosen == out.truly_best_first;
@@ -193,7 +184,8 @@ nlohmann::json to_json(const SimMissionResult& r) {
         jc["truth"] = {{"surface", t.surface},
                        {"distance_m", t.distance_m},
                        {"best_focus_step", t.best_focus_step},
-                       {"best_level", t.best_level}};
+                       {"best_level", t.best_level},
+                       {"mean_level_at_best", t.mean_level_at_best}};
       }
       cands.push_back(jc);
     }
@@ -238,7 +230,7 @@ std::string table4_markdown(const SimMissionResult& r) {
       s << b;
       if (t.hit)
         std::snprintf(b, sizeof b, "%.2f | %.0f | %.1f | ", t.distance_m, t.best_focus_step,
-                      t.best_level);
+                      t.mean_level_at_best);
       else
         std::snprintf(b, sizeof b, "- | - | - | ");
       s << b;

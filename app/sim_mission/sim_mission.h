@@ -24,16 +24,17 @@ struct SimMissionConfig {
 
 struct CandidateTruth {
   bool hit = false;
-  std::string surface;         // what the beam truly hit at the candidate's PTU angles
-  double distance_m = 0;       // true focus distance
-  double best_focus_step = 0;  // true best step
-  double best_level = 0;       // true level at best focus, mean over the spots that were read
+  std::string surface;            // what the beam truly hit at the candidate's PTU angles
+  double distance_m = 0;          // true focus distance
+  double best_focus_step = 0;     // true best step
+  double best_level = 0;          // true level at best focus at this spot (its speckle)
+  double mean_level_at_best = 0;  // expected level at best focus (no speckle): the ranking truth
 };
 
 struct SimMissionResult {
   control::MissionReport report;
   std::vector<std::vector<CandidateTruth>> truth;  // per selection, per candidate
-  int truly_best_first = -1;  // first selection: the candidate with the highest true level
+  int truly_best_first = -1;  // first selection: the candidate with the highest expected level
   bool chose_truly_best_first = false;
   std::string calibration_source;
   std::uint64_t audio_frames = 0;

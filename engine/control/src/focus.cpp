@@ -424,7 +424,7 @@ class FastFocuser final : public MeasuredFocuser {
             break;
           }
         }
-        if (!found) {
+        if (!found && req.allow_full_range_sweep) {
           if (!device_sweep(ldv, clock, reader, range.min_step, range.max_step, stop) &&
               reader.error().code() == StatusCode::cancelled)
             return fail();

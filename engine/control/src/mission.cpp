@@ -214,6 +214,7 @@ class Mission {
     fr.distance_error_m = *c.distance_error_m;
     fr.law = calib_.focus;
     fr.memory = &memory_;
+    fr.allow_full_range_sweep = false;
     const FocusOutcome f = make_focuser(o_.focus)->focus(*d_.ldv, *d_.clock, fr, stop_);
     c.focus_time_s = now() - t1;
     if (!f.status.ok()) {
@@ -269,6 +270,7 @@ class Mission {
       phase("testing " + c.label);
       t = now();
       measure(c, person.camera);
+      if (h_.on_measured) h_.on_measured(rep_.selections.size(), c);
       step(c.label, t);
       log("info", c.label + " at (" + std::to_string(int(c.aim_px.x())) + ", " +
                       std::to_string(int(c.aim_px.y())) + "): level " +
@@ -335,7 +337,7 @@ class Mission {
       rep_.selections.push_back(*sel);
       auto moved = listen(*sel, view);
       if (!moved) return moved.status();
-      if (!*moved) break;  // mission time is up
+      if (!*moved) break;  // mission (or listening) time is up
       person = **moved;
       log("info", "the person moved away from the surface: re-selecting");
     }
@@ -352,7 +354,8 @@ class Mission {
     const auto block_frames =
         d_.velocity ? std::size_t(std::lround(o_.listen_block_s * d_.velocity->sample_rate_hz()))
                     : 0;
-    while (now() < deadline()) {
+    const double until = std::min(deadline(), t + o_.max_listen_s);
+    while (now() < until) {
       if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
       if (d_.velocity) {
         auto block = d_.velocity->read(block_frames, 2 * o_.listen_block_s + 1);

@@ -216,10 +216,10 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     double next = range_for_depth(aim_ray, axis, z_hit);
     const auto root = [](const ErrorSample& a, const ErrorSample& b) -> std::optional<double> {
       if (std::abs(a.along_px - b.along_px) < 1e-9) return std::nullopt;
-      const double inv =
+      const double inv_root =
           a.inv_range - a.along_px * (b.inv_range - a.inv_range) / (b.along_px - a.along_px);
-      if (!(inv > 0)) return std::nullopt;
-      return 1.0 / inv;
+      if (!(inv_root > 0)) return std::nullopt;
+      return 1.0 / inv_root;
     };
     std::optional<double> refined;
     if (short_side && long_side) {
@@ -265,9 +265,24 @@ PointingOutcome point_paper(PointingPlant& plant, const geom::RigCalibration& ca
     return out;
   };
   // P_i(0): the current spot, which has a distance.
-  if (req.range_guess_m) plant.expect_spot_at_range(*req.range_guess_m);
+  const double focus_range = req.range_guess_m.value_or(std::sqrt(req.near_m * req.far_m));
+  plant.expect_spot_at_range(focus_range);
   auto obs = observe(plant, rig, cam, req, 1, stop);
   if (!obs) return done(obs.status(), "observation failed");
+  if (!obs->spot || !obs->tri) {
+    // No spot in view: the paper's first move, PTU angles at half the camera's angles to the
+    // destination - with the calibrated rig, the beam parallel to the destination's camera ray
+    // (aimed at its point at infinity).
+    const geom::Ray3 ray =
+        geom::camera_ray_in_ldv(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad, req.destination_px);
+    const auto inv = geom::point_beam_at(rig, ray.origin + 1e4 * ray.direction, obs->ptu);
+    if (!inv)
+      return done({StatusCode::out_of_range, "no PTU angles for that pixel"}, "half angles");
+    if (Status s = plant.move_ptu(inv->ptu, stop); !s.ok())
+      return done(s, "move refused or failed");
+    obs = observe(plant, rig, cam, req, 1, stop);
+    if (!obs) return done(obs.status(), "observation failed");
+  }
   record(out, *obs, 0.0, req.destination_px);
   if (!obs->spot || !obs->tri)
     return done({StatusCode::device_error, "no initial laser spot"}, "no P(0)");

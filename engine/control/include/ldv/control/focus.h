@@ -47,6 +47,10 @@ struct FocusRequest {
   // the strategy asks the device (two more commands).
   std::optional<FocusRange> range;
   std::optional<int> full_scale;
+  // Ours only: when nothing shows within three windows of the prediction, sweep the whole range
+  // (about 15 s). The mission says no: a surface with no return near its triangulated distance
+  // is not worth it when other candidates wait.
+  bool allow_full_range_sweep = true;
 };
 
 // Residuals of eq. 13 learned from earlier focus results, interpolated in 1/D. The engine keeps

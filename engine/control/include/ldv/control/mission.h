@@ -40,6 +40,7 @@ struct MissionOptions {
   double near_m = 2.0, far_m = 200.0;
   double ptu_speed_rad_s = 1.0;  // the PTU's top speed is 60 deg/s
   double listen_block_s = 0.1;   // velocity read size while listening
+  double max_listen_s = 1e9;     // stop after listening this long (benchmarks)
 };
 
 struct MissionCandidate {
@@ -93,6 +94,9 @@ struct MissionHooks {
   std::function<void(const cv::Mat& frame_bgr)> on_frame;
   std::function<void(const MissionSelection&)> on_selection;
   std::function<void(const VelocityBlock&)> on_velocity;  // only while listening
+  // Right after a candidate's level reads, the PTU back on its spot and the focus where it was
+  // found (benchmarks read the simulator's truth here).
+  std::function<void(std::size_t selection, const MissionCandidate&)> on_measured;
   std::function<void(const std::string& level, const std::string& text)> on_log;
 };
 

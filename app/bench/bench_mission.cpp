@@ -1,0 +1,119 @@
+// ldv-bench mission: the automatic mission on the simulated corridor over several seeds, ours
+// (model-based pointing + fast focus) against the paper's sequence (incremental pointing + the
+// multi-scale focus) on the same scene and seeds: device time from the first person detection to
+// listening on the chosen surface, and how often the chosen surface is the one whose true level
+// (simulator truth at best focus, at the spots that were read) is the highest of the candidates.
+#if __has_include("sim_mission.h")
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include "cli/registry.h"
+#include "sim_mission.h"
+
+namespace {
+
+struct Options {
+  std::string scene = "corridor";
+  int seeds = 20;
+  std::uint64_t first_seed = 100;  // seeds first_seed .. first_seed + seeds - 1
+  double duration_s = 90;
+  bool baseline = true;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+LDV_REGISTER_COMMAND(
+    bench, "mission", "Automatic mission: detection-to-listening time and best-surface rate",
+    [](CLI::App& sub) -> ldv::cli::Runner {
+      auto o = std::make_shared<Options>();
+      sub.add_option("--scene", o->scene, "Scene");
+      sub.add_option("--seeds", o->seeds, "Number of seeds")->check(CLI::Range(1, 1000));
+      sub.add_option("--first-seed", o->first_seed, "First seed");
+      sub.add_option("--duration", o->duration_s, "Device-time limit per mission (s)")
+          ->check(CLI::PositiveNumber);
+      sub.add_flag("!--no-baseline", o->baseline, "Skip the paper's sequence");
+      return [o](const ldv::cli::Context& ctx) {
+        ldv::cli::BenchReport r;
+        r.bench = "mission";
+        struct Arm {
+          const char* name;
+          ldv::control::FocusStrategy focus;
+          ldv::control::PointingMethod pointing;
+          std::vector<double> times;
+          int listened = 0, best = 0, runs = 0, refused = 0;
+        };
+        std::vector<Arm> arms{
+            {"ours", ldv::control::FocusStrategy::fast, ldv::control::PointingMethod::model}};
+        if (o->baseline)
+          arms.push_back({"baseline", ldv::control::FocusStrategy::paper,
+                          ldv::control::PointingMethod::paper});
+        nlohmann::json runs = nlohmann::json::array();
+        for (int k = 0; k < o->seeds; ++k) {
+          for (auto& arm : arms) {
+            ldv::app::SimMissionConfig c;
+            c.scene = o->scene;
+            c.seed = o->first_seed + std::uint64_t(k);
+            c.mission.focus = arm.focus;
+            c.mission.pointing = arm.pointing;
+            c.mission.duration_s = o->duration_s;
+            c.mission.max_listen_s = 0.5;  // only the time to listening is measured here
+            auto res = ldv::app::run_sim_mission(c);
+            if (!res) {
+              std::fprintf(stderr, "mission: %s\n", res.status().to_string().c_str());
+              return 1;
+            }
+            ++arm.runs;
+            const double t = res->report.detection_to_listening_s();
+            if (t >= 0) {
+              ++arm.listened;
+              arm.times.push_back(t);
+            }
+            arm.best += res->chose_truly_best_first;
+            arm.refused += res->report.refused_moves;
+            auto j = ldv::app::to_json(*res);
+            j["seed"] = c.seed;
+            j["arm"] = arm.name;
+            runs.push_back(j);
+          }
+        }
+        std::ostringstream text;
+        text << "Automatic mission on " << o->scene << ", " << o->seeds
+             << " seeds (device time)\n\n| arm | runs | reached listening | median detection to "
+                "listening s | chose the truly best surface |\n|---|---|---|---|---|\n";
+        for (const auto& arm : arms) {
+          char b[256];
+          std::snprintf(b, sizeof b, "| %s | %d | %d | %.2f | %d |\n", arm.name, arm.runs,
+                        arm.listened, median(arm.times), arm.best);
+          text << b;
+        }
+        const Arm& ours = arms[0];
+        r.metric("median_detection_to_listening_s", median(ours.times));
+        r.metric("best_surface_rate", ours.runs ? double(ours.best) / ours.runs : 0);
+        r.metric("listening_rate", ours.runs ? double(ours.listened) / ours.runs : 0);
+        r.metric("refused_moves", ours.refused);
+        if (arms.size() > 1) {
+          const Arm& base = arms[1];
+          r.metric("baseline_median_detection_to_listening_s", median(base.times));
+          r.metric("baseline_best_surface_rate", base.runs ? double(base.best) / base.runs : 0);
+          r.metric("baseline_listening_rate", base.runs ? double(base.listened) / base.runs : 0);
+          if (median(ours.times) > 0 && median(base.times) > 0)
+            r.metric("speedup_vs_baseline", median(base.times) / median(ours.times));
+        }
+        r.target("median_detection_to_listening_s", "<= 5");
+        r.target("best_surface_rate", ">= 0.9");
+        r.details["runs"] = runs;
+        r.text = text.str();
+        return r.print(ctx);
+      };
+    });
+
+}  // namespace
+#endif
