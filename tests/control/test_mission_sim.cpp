@@ -1,0 +1,104 @@
+// The automatic mission on the simulated corridor: it reaches listening on a measured surface,
+// the beam never lands on the person while it measures, triangulated distances agree with the
+// truth within a few eq. 9 error bars, and the interlock refuses to put the beam on a person.
+#if __has_include("ldv/sim/sim_devices.h") && __has_include("ldv/vision/targets.h")
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ldv/control/mission.h"
+#include "ldv/sim/scene.h"
+#include "ldv/sim/sim_devices.h"
+#include "ldv/sim/sim_ldv.h"
+#include "ldv/sim/truth.h"
+#include "ldv/sim/world.h"
+
+namespace ldv::control {
+namespace {
+
+struct Seen {
+  std::string surface;
+  bool person = false;
+  double distance_m = 0;
+};
+
+TEST(MissionSim, ReachesListeningWithoutEverMeasuringOnThePerson) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  ASSERT_TRUE(d.complete());
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  MissionOptions o;
+  o.duration_s = 30;
+  o.max_listen_s = 0.3;
+  std::vector<Seen> seen;
+  MissionHooks hooks;
+  hooks.on_measured = [&](std::size_t, const MissionCandidate& c) {
+    if (!c.pointed) return;
+    const auto t = sim::ldv_truth(*d.ldv);
+    ASSERT_TRUE(t.has_value());
+    seen.push_back(
+        {t->hit.surface ? t->hit.surface->name : "", t->hit.person_id >= 0, t->distance_m});
+    if (c.distance_m && c.distance_error_m) {
+      EXPECT_NEAR(*c.distance_m, t->distance_m, 4 * *c.distance_error_m + 0.05) << c.label;
+    }
+  };
+  const MissionReport r = run_mission(d, calib, o, hooks);
+  ASSERT_TRUE(r.status.ok()) << r.status.to_string();
+  ASSERT_FALSE(r.selections.empty());
+  const MissionSelection& s = r.selections.front();
+  ASSERT_GE(s.chosen, 0);
+  EXPECT_TRUE(s.candidates[std::size_t(s.chosen)].focus_step.has_value());
+  EXPECT_GT(s.candidates[std::size_t(s.chosen)].mean_level, 5.0);
+  EXPECT_GE(r.first_detection_s, 0.0);
+  EXPECT_GT(r.detection_to_listening_s(), 0.0);
+  EXPECT_FALSE(seen.empty());
+  for (const Seen& x : seen) EXPECT_FALSE(x.person) << "a candidate was measured on the person";
+}
+
+TEST(MissionSim, InterlockRefusesToPutTheBeamOnAPersonBox) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  SafetyInterlock lock(calib.extrinsics);
+  // The person's box seen by the camera at rest, from the truth (the mission gets it from the
+  // target detector), with the range bounds the mission uses.
+  const sim::Truth truth(world);
+  const sim::CameraView view{0, 0, 0, 0};
+  const cv::Mat ids = truth.surface_id_map(view);
+  int x0 = ids.cols, y0 = ids.rows, x1 = -1, y1 = -1;
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x)
+      if (ids.at<int>(y, x) >= sim::kPersonIdBase)
+        x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+  ASSERT_GT(x1, x0) << "the person is not in the wide view";
+  KeepOutZone z;
+  z.rect_px = {double(x0), double(y0), double(x1), double(y1)};
+  z.camera.intrinsics = calib.intrinsics.at(0);
+  const double per_m = z.camera.intrinsics.fy_px / (y1 - y0);
+  z.far_m = 1.15 * 2.0 * per_m;
+  z.near_m = 1.4 * per_m / 1.15;
+  z.label = "person";
+  lock.set_persons({z});
+  // Aim the beam at the person's chest (truth geometry): refused. Beside them on the end wall
+  // and well clear of the box: allowed.
+  const auto people = truth.people(0);
+  ASSERT_FALSE(people.empty());
+  const auto& person = people.front();
+  const Eigen::Vector3d chest = person.feet_world + 0.7 * (person.head_world - person.feet_world);
+  const auto at_person =
+      geom::point_beam_at(calib.extrinsics, world->world_from_ldv().inverse() * chest);
+  ASSERT_TRUE(at_person.has_value());
+  const Status s = lock.check_pose(at_person->ptu);
+  EXPECT_EQ(s.code(), StatusCode::out_of_range) << s.to_string();
+  const Eigen::Vector3d wall = chest + Eigen::Vector3d(-2.5, 0, 5.5);
+  const auto at_wall =
+      geom::point_beam_at(calib.extrinsics, world->world_from_ldv().inverse() * wall);
+  ASSERT_TRUE(at_wall.has_value());
+  EXPECT_TRUE(lock.check_pose(at_wall->ptu).ok()) << lock.check_pose(at_wall->ptu).to_string();
+}
+
+}  // namespace
+}  // namespace ldv::control
+#endif
