@@ -14,13 +14,27 @@ double box_iou(const cv::Rect& a, const cv::Rect& b) {
   return uni > 0.0 ? inter / uni : 0.0;
 }
 
+namespace {
+// foreground_blobs with the closing kernel given (close_px <= 1: no closing, so targets that
+// nearly touch stay apart).
+std::vector<cv::Rect> blobs_with_closing(const cv::Mat& foreground, int min_area_px,
+                                         int merge_gap_px, int close_px);
+}  // namespace
+
 std::vector<cv::Rect> foreground_blobs(const cv::Mat& foreground, int min_area_px,
                                        int merge_gap_px) {
+  return blobs_with_closing(foreground, min_area_px, merge_gap_px, 7);
+}
+
+namespace {
+std::vector<cv::Rect> blobs_with_closing(const cv::Mat& foreground, int min_area_px,
+                                         int merge_gap_px, int close_px) {
   cv::Mat fg = foreground > 200;  // MOG2 marks shadows 127: not targets
   const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
   cv::morphologyEx(fg, fg, cv::MORPH_OPEN, k3);
-  cv::morphologyEx(fg, fg, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  if (close_px > 1)
+    cv::morphologyEx(fg, fg, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(close_px, close_px)));
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
   std::vector<cv::Rect> boxes;
@@ -55,6 +69,7 @@ std::vector<cv::Rect> foreground_blobs(const cv::Mat& foreground, int min_area_p
     if (areas[i] >= min_area_px) out.push_back(boxes[i]);
   return out;
 }
+}  // namespace
 
 cv::Mat TargetDetector::selective_foreground(const cv::Mat& frame_bgr) {
   cv::Mat frame_f;
@@ -176,7 +191,7 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
       // person who walks away from where they stood during warm-up leaves a ghost right beside
       // them, and merged with it their box is twice as wide. drop_ghosts learns the ghosts into
       // the background and clears them from the foreground.
-      detections_ = foreground_blobs(foreground_, std::max(4, params_.min_area_px / 4), 0);
+      detections_ = blobs_with_closing(foreground_, std::max(4, params_.min_area_px / 4), 0, 0);
       if (!detections_.empty()) drop_ghosts(frame_bgr);
     }
     detections_ = foreground_blobs(foreground_, params_.min_area_px, params_.merge_gap_px);
