@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "ldv/control/mission.h"
+
 #if __has_include("ldv/vision/spot.h")
 #include "ldv/vision/spot.h"
 #define LDV_CONTROL_HAS_VISION 1
@@ -102,7 +104,8 @@ void Engine::stop() {
 }
 
 void Engine::push(Command command) {
-  if (std::holds_alternative<CancelCurrent>(command)) {
+  const auto* automatic = std::get_if<SetAutomatic>(&command);
+  if (std::holds_alternative<CancelCurrent>(command) || (automatic && !automatic->on)) {
     std::lock_guard lock(action_mutex_);
     action_stop_.request_stop();
   }
@@ -275,6 +278,55 @@ void Engine::do_pick(const PickSurface& pick, std::stop_token stop) {
   state_.mission_phase = "listening";
 }
 
+// Automatic mode: the mission runs on the engine thread until cancelled (CancelCurrent or
+// SetAutomatic{false} stop it at once), publishing a snapshot for every frame it grabs.
+void Engine::do_mission(std::stop_token stop) {
+  MissionOptions mo;
+  mo.focus = o_.focus;
+  mo.pointing = o_.pointing;
+  mo.near_m = o_.scene_near_m;
+  mo.far_m = o_.scene_far_m;
+  mo.duration_s = 1e9;
+  MissionHooks hooks;
+  hooks.on_phase = [&](const std::string& phase) {
+    state_.mission_phase = phase;
+    publish(false);
+  };
+  hooks.on_frame = [&](const cv::Mat& frame) {
+    state_.frame_bgr = frame;
+    publish(false);
+  };
+  hooks.on_log = [&](const std::string& level, const std::string& text) { log(level, text); };
+  hooks.on_selection = [&](const MissionSelection& sel) {
+    state_.candidates.clear();
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      const MissionCandidate& m = sel.candidates[i];
+      Candidate c;
+      c.label = m.label;
+      c.aim = Pixel{m.aim_px.x(), m.aim_px.y()};
+      c.distance_m = m.distance_m;
+      c.distance_error_m = m.distance_error_m;
+      c.focus_step = m.focus_step;
+      if (m.focus_step) c.level = static_cast<int>(std::lround(m.mean_level));
+      c.score = m.rank_score;
+      c.measured = m.focus_step.has_value() || !m.note.empty();
+      c.chosen = int(i) == sel.chosen;
+      state_.candidates.push_back(c);
+    }
+    if (sel.chosen >= 0) {
+      const MissionCandidate& m = sel.candidates[std::size_t(sel.chosen)];
+      state_.distance_m = m.distance_m;
+      state_.distance_error_m = m.distance_error_m;
+    }
+    publish(false);
+  };
+  const MissionReport r = run_mission(devices_, calib_, mo, hooks, stop);
+  state_.automatic = false;
+  state_.mission_phase = "idle";
+  log(r.status.ok() || r.status.code() == StatusCode::cancelled ? "info" : "warn",
+      "automatic mode ended: " + r.status.to_string());
+}
+
 void Engine::do_seed(const SeedLaserSpot& seed, std::stop_token stop) {
   (void)seed;
   auto pos = plant_.ptu_position();
@@ -331,6 +383,7 @@ void Engine::execute(const Command& command, std::stop_token stop) {
         } else if constexpr (std::is_same_v<T, SetAutomatic>) {
           state_.automatic = c.on;
           log("info", c.on ? "automatic mode on" : "automatic mode off");
+          if (c.on) do_mission(stop);
         } else if constexpr (std::is_same_v<T, CancelCurrent>) {
           log("info", "cancelled");
         } else {

@@ -87,6 +87,7 @@ class Engine {
   void do_focus(FocusStrategy strategy, std::stop_token stop);
   void do_move_ptu(geom::PanTilt target, std::stop_token stop);
   void do_seed(const SeedLaserSpot& seed, std::stop_token stop);
+  void do_mission(std::stop_token stop);
 
   DeviceSet devices_;
   geom::RigCalibration calib_;
