@@ -274,7 +274,11 @@ LDV_REGISTER_COMMAND(
 
         // ---- render speed -----------------------------------------------------------------
         double fps = 0;
-        if (o->render_frames > 0) fps = measure_render_fps(corridor, o->render_frames);
+        double fps_moving = 0;  // every frame re-cast: the camera turns a little each frame
+        if (o->render_frames > 0) {
+          fps = measure_render_fps(corridor, o->render_frames);
+          fps_moving = measure_render_fps(corridor, o->render_frames, true);
+        }
 
         r.metric("max_step_error_vs_table2", max_step_err);
         r.metric("max_level_error_pct_vs_table2", max_level_err_pct);
@@ -283,6 +287,7 @@ LDV_REGISTER_COMMAND(
         r.metric("min_untreated_level_30m", surf.empty() ? 0.0 : min_level);
         r.metric("max_untreated_level_30m", surf.empty() ? 0.0 : max_level);
         r.metric("render_fps_640x480", fps);
+        r.metric("render_fps_640x480_moving_camera", fps_moving);
         r.target("max_step_error_vs_table2", "<= 25");
         r.target("max_level_error_pct_vs_table2", "<= 5");
         r.target("min_autofocus_device_time_s", ">= 14");
@@ -290,6 +295,7 @@ LDV_REGISTER_COMMAND(
         r.target("min_untreated_level_30m", ">= 10");
         r.target("max_untreated_level_30m", "<= 25");
         r.target("render_fps_640x480", ">= 20");
+        r.target("render_fps_640x480_moving_camera", ">= 20");
         r.details["seed"] = o->seed;
         r.details["poll_period_s"] = o->poll_period_s;
         r.text = text.str();
