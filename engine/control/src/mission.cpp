@@ -24,6 +24,14 @@ double MissionReport::detection_to_listening_s() const {
 #ifdef LDV_MISSION_HAS_VISION
 namespace {
 
+// The person the mission follows: the largest confirmed track (the nearest, in a corridor).
+const vision::Track* largest_confirmed(const std::vector<vision::Track>& tracks) {
+  const vision::Track* best = nullptr;
+  for (const auto& t : tracks)
+    if (t.confirmed && (!best || t.box.area() > best->box.area())) best = &t;
+  return best;
+}
+
 struct PersonView {
   cv::Rect box;
   CameraPose camera;
@@ -91,10 +99,7 @@ class Mission {
       auto frame = grab();
       if (!frame) return frame.status();
       const auto tracks = detector.update(*frame);
-      const vision::Track* best = nullptr;
-      for (const auto& t : tracks)
-        if (t.confirmed && (!best || t.box.area() > best->box.area())) best = &t;
-      if (best) return PersonView{best->box, cam};
+      if (const vision::Track* best = largest_confirmed(tracks)) return PersonView{best->box, cam};
     }
     return Status(StatusCode::timeout, "no person seen");
   }
@@ -366,9 +371,7 @@ class Mission {
       auto frame = grab();
       if (!frame) continue;
       const auto tracks = detector.update(*frame);
-      const vision::Track* person = nullptr;
-      for (const auto& tr : tracks)
-        if (tr.confirmed && (!person || tr.box.area() > person->box.area())) person = &tr;
+      const vision::Track* person = largest_confirmed(tracks);
       if (!person) continue;
       PersonView now_view{person->box, view.camera};
       guard_person(now_view);
