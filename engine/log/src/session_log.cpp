@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 
 namespace ldv::log {
 
@@ -20,7 +21,23 @@ std::string SessionLog::open(const std::filesystem::path& path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) return "cannot open session log '" + path.string() + "': " + std::strerror(errno);
   path_ = path;
+  terminate_torn_tail();
   return {};
+}
+
+void SessionLog::terminate_torn_tail() {
+  // A previous session killed mid-write left a line without its newline; end it so the next record
+  // does not glue onto it.
+  const int rd = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (rd < 0) return;
+  char last = '\n';
+  const off_t size = ::lseek(rd, 0, SEEK_END);
+  if (size > 0 && ::pread(rd, &last, 1, size - 1) != 1) last = '\n';
+  ::close(rd);
+  if (last != '\n') {
+    while (::write(fd_, "\n", 1) < 0 && errno == EINTR) {
+    }
+  }
 }
 
 bool SessionLog::is_open() const {
@@ -82,9 +99,15 @@ JsonLines read_json_lines(const std::filesystem::path& path) {
 
 JsonLines parse_json_lines(const std::string& text) {
   JsonLines out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
+  std::size_t begin = 0;
+  while (begin < text.size()) {
+    const std::size_t end = text.find('\n', begin);
+    if (end == std::string::npos) {
+      out.torn_tail = true;
+      break;
+    }
+    const std::string_view line(text.data() + begin, end - begin);
+    begin = end + 1;
     if (line.empty()) continue;
     try {
       out.records.push_back(nlohmann::json::parse(line));

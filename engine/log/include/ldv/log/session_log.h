@@ -1,7 +1,9 @@
 #pragma once
 // Session log in JSON lines. Each record is serialised first and then written with a single
-// write(2) on an O_APPEND file descriptor, so a crash or kill -9 can only lose records that were
-// never written, never leave half a line in the middle of the file. Thread-safe.
+// write(2) on an O_APPEND file descriptor. The kernel copies a write page by page and gives up at a
+// fatal signal, so kill -9 can cut the last record short; it can never damage an earlier one. A
+// reopened log starts on a fresh line, so a torn tail from a crash stays one skipped line.
+// Thread-safe.
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -32,17 +34,21 @@ class SessionLog {
   std::size_t records_written() const;
 
  private:
+  void terminate_torn_tail();
+
   mutable std::mutex mutex_;
   int fd_ = -1;
   std::filesystem::path path_;
   std::size_t records_ = 0;
 };
 
-// Reads a JSON-lines file, skipping (and counting) lines that do not parse, e.g. a record cut short
-// by a power loss. For tests and tools.
+// Reads a JSON-lines file, skipping (and counting) lines that do not parse. A last line without its
+// newline is the record a crash cut short: it is reported as torn_tail, not as a bad line.
+// For tests and tools.
 struct JsonLines {
   std::vector<nlohmann::json> records;
   std::size_t bad_lines = 0;
+  bool torn_tail = false;
 };
 JsonLines read_json_lines(const std::filesystem::path& path);
 JsonLines parse_json_lines(const std::string& text);
