@@ -43,9 +43,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   using namespace ldv;
   std::shared_ptr<sim::World> world;
   try {
-    std::filesystem::path path(o.scene);
-    if (!std::filesystem::exists(path)) path = sim::scene_path(o.scene);
-    world = std::make_shared<sim::World>(sim::load_scene(path), o.seed);
+    world = std::make_shared<sim::World>(sim::load_scene(sim::scene_path(o.scene)), o.seed);
   } catch (const sim::SceneError& e) {
     std::fprintf(stderr, "calibrate: %s\n", e.what());
     return 1;

@@ -69,9 +69,8 @@ LDV_REGISTER_COMMAND(
         using ldv::geom::deg_to_rad;
         std::shared_ptr<ldv::sim::World> world;
         try {
-          std::filesystem::path path(o->scene);
-          if (!std::filesystem::exists(path)) path = ldv::sim::scene_path(o->scene);
-          world = std::make_shared<ldv::sim::World>(ldv::sim::load_scene(path), o->seed);
+          world = std::make_shared<ldv::sim::World>(
+              ldv::sim::load_scene(ldv::sim::scene_path(o->scene)), o->seed);
         } catch (const ldv::sim::SceneError& e) {
           std::fprintf(stderr, "render: %s\n", e.what());
           return 1;

@@ -190,6 +190,17 @@ TEST(WorldScene, ShippedScenesLoad) {
   }
 }
 
+TEST(WorldScene, ScenePathTakesANameOrAPath) {
+  const auto by_name = scene_path("corridor");
+  EXPECT_EQ(by_name.filename(), "corridor.json");
+  EXPECT_EQ(by_name.parent_path().filename(), "scenes");
+  EXPECT_TRUE(std::filesystem::exists(by_name)) << by_name;
+  EXPECT_EQ(scene_path("corridor.json"), by_name);
+  // A path with a folder part is the user's, as given (relative to the working directory).
+  EXPECT_EQ(scene_path("assets/scenes/corridor.json"), "assets/scenes/corridor.json");
+  EXPECT_EQ(scene_path("/tmp/no-such-scene.json"), "/tmp/no-such-scene.json");
+}
+
 TEST(WorldScene, RigExtrinsicsMapThePosesIntoL) {
   const Scene s = load_scene(scene_path("corridor"));
   const geom::RigExtrinsics r = s.rig_extrinsics();

@@ -571,6 +571,7 @@ Scene load_scene(const std::filesystem::path& file) {
 
 std::filesystem::path scene_path(const std::string& name) {
   std::filesystem::path p(name);
+  if (p.has_parent_path() || std::filesystem::exists(p)) return p;
   if (p.extension() != ".json") p += ".json";
   return repo_root() / "assets" / "scenes" / p;
 }

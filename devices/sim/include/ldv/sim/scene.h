@@ -208,7 +208,8 @@ Scene load_scene(const std::filesystem::path& file);
 // Same from JSON text; `source_name` is used in error messages ("corridor.json").
 Scene parse_scene(const std::string& json_text, const std::string& source_name,
                   const std::filesystem::path& file = {});
-// A scene file in <repo>/assets/scenes/ by name ("corridor" or "corridor.json").
+// The scene file a user names: a path as given when it has a folder part or exists, otherwise a
+// file in <repo>/assets/scenes/ by name ("corridor" or "corridor.json").
 std::filesystem::path scene_path(const std::string& name);
 
 // world_from_x = rot_pan(pan) * rot_tilt(tilt) * rot_roll(roll), roll about +Z.
