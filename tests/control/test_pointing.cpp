@@ -128,6 +128,47 @@ TEST(ModelPointing, ReportsWhenTheDestinationCannotBeReached) {
   EXPECT_LE(out.iterations, 8);
 }
 
+// A caller that takes any spot on the back wall stops at the first spot landing there, short of
+// the destination, with an ok status; one that takes nothing gets the usual convergence.
+TEST(ModelPointing, StopsOnASpotTheCallerAccepts) {
+  const auto rig = test::nominal_rig();
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  SyntheticPlant plant(clock, rig, cam, corridor_panels(), 2);
+  geom::RigCalibration calib;
+  calib.extrinsics = rig;
+  const Eigen::Vector2d dest(500, 400);  // on the back wall, clear of the box
+  const auto pd = plant.seen_at(dest);
+  ASSERT_TRUE(pd.has_value());
+  PointingRequest req;
+  req.camera = cam;
+  req.destination_px = dest;
+  req.range_guess_m = 15;  // half the wall's range: the first spot lands well off the destination
+  req.near_m = 5;
+  req.far_m = 100;
+  int offered = 0;
+  req.accept_spot = [&](const Eigen::Vector2d&, const geom::Triangulation& t) {
+    ++offered;
+    return std::abs(t.distance_m - 30.0) < 1.5;  // on the back wall
+  };
+  plant.set_ptu(geom::point_beam_at(rig, *plant.seen_at({320, 240}))->ptu);
+  const auto taken = point_model(plant, calib, *clock, req);
+  EXPECT_TRUE(taken.status.ok()) << taken.status.to_string();
+  EXPECT_TRUE(taken.accepted);
+  EXPECT_FALSE(taken.converged);
+  EXPECT_EQ(taken.iterations, offered);
+  ASSERT_TRUE(taken.spot.has_value());
+  EXPECT_NEAR(taken.spot->distance_m, 30.0, 1.5);
+  EXPECT_GT(taken.final_error_px, 1.0) << "stopped short of the destination";
+
+  req.accept_spot = [](const Eigen::Vector2d&, const geom::Triangulation&) { return false; };
+  plant.set_ptu(geom::point_beam_at(rig, *plant.seen_at({320, 240}))->ptu);
+  const auto exact = point_model(plant, calib, *clock, req);
+  EXPECT_TRUE(exact.converged);
+  EXPECT_FALSE(exact.accepted);
+  EXPECT_GT(exact.iterations, taken.iterations);
+}
+
 TEST(PaperPointing, ConvergesSlowlyOnASmoothSurface) {
   const auto rig = test::nominal_rig();
   auto clock = std::make_shared<FastClock>();

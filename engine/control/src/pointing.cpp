@@ -180,6 +180,10 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       out.converged = true;
       return done({}, "converged");
     }
+    if (req.accept_spot && req.accept_spot(*obs->spot, *obs->tri)) {
+      out.accepted = true;
+      return done({}, "accepted short of the destination");
+    }
     // Which side of the aim point did the beam land? Along the beam, farther hits image farther
     // along the epipolar line.
     const auto& ray_now = geom::laser_ray(rig, obs->ptu.pan_rad, obs->ptu.tilt_rad);

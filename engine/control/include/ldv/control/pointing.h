@@ -14,6 +14,7 @@
 //          It reports when it cannot converge (bracket collapsed, spot lost, iteration cap).
 // Both are synchronous and take a stop token; the world is reached through PointingPlant.
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <stop_token>
 #include <string>
@@ -62,6 +63,11 @@ struct PointingRequest {
   std::optional<double> range_guess_m;
   double near_m = 2.0;  // the scene's range, bounding the epipolar search and the bracket
   double far_m = 200.0;
+  // Optional: a spot the caller takes as it is, short of the destination (hypothesis-and-test
+  // measures a surface anywhere on it, so a spot on the target region needs no further moves).
+  // Called with each triangulated spot that is not yet within tolerance; true stops there with
+  // PointingOutcome::accepted set. point_model honours it; the paper's method points exactly.
+  std::function<bool(const Eigen::Vector2d& spot_px, const geom::Triangulation& spot)> accept_spot;
 };
 
 struct PointingIteration {
@@ -75,7 +81,8 @@ struct PointingIteration {
 struct PointingOutcome {
   Status status;  // ok iff converged
   bool converged = false;
-  int iterations = 0;  // PTU moves
+  bool accepted = false;  // stopped on a spot the request's accept_spot took (status ok)
+  int iterations = 0;     // PTU moves
   double final_error_px = -1.0;
   std::optional<Eigen::Vector2d> spot_px;
   std::optional<geom::Triangulation> spot;  // last triangulated spot
