@@ -382,6 +382,19 @@ class FastFocuser final : public MeasuredFocuser {
         }
       };
       if (!climb()) return fail();
+      if (req.worth_level > 0) {
+        // Hypothesis-and-test: no return near the prediction, or a bracketed peak well below a
+        // surface already measured, cannot win; the wider sweeps and the refinement are skipped.
+        const auto [b, bl] = reader.best();
+        const bool none = flat(reader, fs);
+        if (none || bl < o_.worth_ratio * req.worth_level) {
+          path.push_back(none ? "no return near the prediction" : "below the best so far");
+          out.path = join(path);
+          out.below_worth = true;
+          finish(reader, out, b);
+          return out;
+        }
+      }
       // Secondary peaks lie at least secondary_separation_steps from the main one. If the peak
       // found is off-centre, the main one could still hide in the part of the window that far
       // from it: look there (usually nothing to look at when the prediction was good).

@@ -1,10 +1,9 @@
-#include "ldv/control/mission.h"
-
 #include <algorithm>
 #include <cmath>
 
 #include "ldv/control/focus.h"
 #include "ldv/control/interlock.h"
+#include "ldv/control/mission.h"
 #include "ldv/geometry/triangulation.h"
 
 #if __has_include("ldv/vision/targets.h")
@@ -163,10 +162,26 @@ class Mission {
     interlock_.set_persons({z});
   }
 
-  PointingOutcome point(const Eigen::Vector2d& dest, const CameraPose& cam) {
+  PointingOutcome point(const Eigen::Vector2d& dest, const CameraPose& cam,
+                        const cv::Mat& region_labels = {}, int region_id = -1) {
     PointingRequest req;
     req.camera = cam;
     req.destination_px = dest;
+    if (!region_labels.empty() && o_.measure_anywhere_on_surface) {
+      // The level of a surface is the same anywhere on it (up to speckle, which the reads average):
+      // a spot on the candidate's region, clear of its outline, is where to measure it.
+      req.accept_spot = [&region_labels, region_id](const Eigen::Vector2d& px,
+                                                    const geom::Triangulation&) {
+        const int r = 3;  // pixels of clearance from the region's outline
+        const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
+        if (u < r || v < r || u >= region_labels.cols - r || v >= region_labels.rows - r)
+          return false;
+        for (int dv = -r; dv <= r; ++dv)
+          for (int du = -r; du <= r; ++du)
+            if (region_labels.at<int>(v + dv, u + du) != region_id) return false;
+        return true;
+      };
+    }
     req.range_guess_m = last_range_;
     req.near_m = o_.near_m;
     req.far_m = o_.far_m;
@@ -180,30 +195,37 @@ class Mission {
 
   // Several level reads with the spot moved by one PTU count between them, so a speckle fade at
   // one spot does not decide the surface (NOTES 5: the speckle changes over about a spot size).
-  std::vector<int> read_levels(geom::PanTilt at) {
+  // The PTU stays on the last spot read (`at` is updated): as good a place to listen as the first.
+  std::vector<int> read_levels(geom::PanTilt& at) {
     std::vector<int> reads;
     const geom::PanTilt res = plant_.ptu_resolution();
     const geom::PanTilt offsets[] = {
         {0, 0}, {res.pan_rad, 0}, {0, res.tilt_rad}, {-res.pan_rad, 0}};
+    const geom::PanTilt centre = at;
     for (int i = 0; i < o_.level_reads; ++i) {
       const geom::PanTilt off = offsets[i % 4];
-      if (i > 0 &&
-          !plant_.move_ptu({at.pan_rad + off.pan_rad, at.tilt_rad + off.tilt_rad}, stop_).ok())
-        continue;
+      const geom::PanTilt here{centre.pan_rad + off.pan_rad, centre.tilt_rad + off.tilt_rad};
+      if (i > 0) {
+        if (!plant_.move_ptu(here, stop_).ok()) continue;
+        at = here;
+      }
       if (auto l = d_.ldv->signal_level(); l) reads.push_back(*l);
     }
-    if (o_.level_reads > 1) (void)plant_.move_ptu(at, stop_);
     return reads;
   }
 
-  void measure(MissionCandidate& c, const CameraPose& cam) {
+  // Points at the candidate, triangulates, focuses and reads its level. `worth_level` is the mean
+  // level of the best candidate so far (0: none); a candidate that cannot beat it is left as soon
+  // as the focus search shows that.
+  void measure(MissionCandidate& c, const CameraPose& cam, const cv::Mat& region_labels,
+               int region_id, double worth_level) {
     const double t0 = now();
-    const PointingOutcome p = point(c.aim_px, cam);
+    const PointingOutcome p = point(c.aim_px, cam, region_labels, region_id);
     c.pointing_iterations = p.iterations;
     c.pointing_error_px = p.final_error_px;
     c.pointing_time_s = now() - t0;
     c.ptu = p.ptu;
-    c.pointed = p.converged ||
+    c.pointed = p.converged || p.accepted ||
                 (p.spot && p.final_error_px >= 0 && p.final_error_px <= o_.pointing_accept_px);
     if (!c.pointed || !p.spot) {
       c.note = "pointing: " + p.note + " (" + p.status.to_string() + ")";
@@ -220,6 +242,7 @@ class Mission {
     fr.law = calib_.focus;
     fr.memory = &memory_;
     fr.allow_full_range_sweep = false;
+    fr.worth_level = worth_level;
     const FocusOutcome f = make_focuser(o_.focus)->focus(*d_.ldv, *d_.clock, fr, stop_);
     c.focus_time_s = now() - t1;
     if (!f.status.ok()) {
@@ -229,9 +252,16 @@ class Mission {
     }
     c.focus_step = f.step;
     c.note = f.path;
+    if (f.below_worth) {
+      // Cannot beat the best so far: its focus read is its level, no more reads.
+      c.level_reads = {f.level};
+      c.mean_level = f.level;
+      c.time_spent_s = now() - t0;
+      return;
+    }
     if (f.predicted_step >= 0 && f.level > 8) memory_.add(*c.distance_m, f.step - f.predicted_step);
     const double t2 = now();
-    c.level_reads = read_levels(p.ptu);
+    c.level_reads = read_levels(c.ptu);
     c.read_time_s = now() - t2;
     double sum = 0;
     for (int l : c.level_reads) sum += l;
@@ -259,7 +289,9 @@ class Mission {
     const auto ranked = vision::rank_surfaces(seg, {person.box}, sp);
     step("segment", t);
     if (ranked.empty()) return Status(StatusCode::device_error, "no surface near the person");
+    std::vector<int> region_ids;
     for (std::size_t i = 0; i < ranked.size(); ++i) {
+      region_ids.push_back(ranked[i].region_id);
       MissionCandidate c;
       c.label = "L" + std::to_string(i + 1);
       c.aim_px = ranked[i].aim_px;
@@ -270,11 +302,15 @@ class Mission {
       sel.candidates.push_back(c);
     }
     if (h_.on_selection) h_.on_selection(sel);
-    for (auto& c : sel.candidates) {
+    double best_level = 0;
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      MissionCandidate& c = sel.candidates[i];
       if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
       phase("testing " + c.label);
       t = now();
-      measure(c, person.camera);
+      measure(c, person.camera, seg.labels, region_ids[i],
+              o_.bound_by_best_so_far ? best_level : 0.0);
+      if (c.focus_step) best_level = std::max(best_level, c.mean_level);
       if (h_.on_measured) h_.on_measured(rep_.selections.size(), c);
       step(c.label, t);
       log("info", c.label + " at (" + std::to_string(int(c.aim_px.x())) + ", " +

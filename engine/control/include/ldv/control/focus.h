@@ -51,6 +51,11 @@ struct FocusRequest {
   // (about 15 s). The mission says no: a surface with no return near its triangulated distance
   // is not worth it when other candidates wait.
   bool allow_full_range_sweep = true;
+  // Ours only: the mean level of the best surface the caller has already measured (0: none).
+  // Hypothesis-and-test only needs to know whether this surface can beat it, so once the reads
+  // bracket a peak below worth_ratio of it, or show no return near the prediction, the search
+  // stops there (FocusOutcome::below_worth) instead of refining or sweeping wider.
+  double worth_level = 0.0;
 };
 
 // Residuals of eq. 13 learned from earlier focus results, interpolated in 1/D. The engine keeps
@@ -99,6 +104,7 @@ struct FocusOutcome {
   int level_reads = 0;               // signal-level reads
   std::vector<FocusSample> samples;  // every (step, level) read, in order
   std::string path;                  // what the strategy did, for the log ("fit", "widened", ...)
+  bool below_worth = false;          // stopped early: cannot beat the request's worth_level
 };
 
 class Focuser {
@@ -135,6 +141,11 @@ struct FastFocusOptions {
   int secondary_separation_steps = 25;  // secondary focus peaks sit at least this far off
   double peak_sigma_steps = 4.0;        // prior width of the peak in q, refined by each 3-point fit
   double device_sweep_s_per_step = 13.8 / 3300.0;  // the device's own sweep rate (poll timing)
+  // A bracketed peak whose best read is below this fraction of FocusRequest::worth_level is not
+  // worth refining. Speckle makes two surfaces' levels scatter by about 30 % (log-normal sigma
+  // 0.2 each, NOTES 5), so 0.6 leaves a surface that truly beats the best less than a 5 % chance
+  // of being dropped.
+  double worth_ratio = 0.6;
 };
 
 std::unique_ptr<Focuser> make_builtin_focuser(BuiltinFocusOptions options = {});

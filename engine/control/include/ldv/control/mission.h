@@ -41,6 +41,11 @@ struct MissionOptions {
   double ptu_speed_rad_s = 1.0;  // the PTU's top speed is 60 deg/s
   double listen_block_s = 0.1;   // velocity read size while listening
   double max_listen_s = 1e9;     // stop after listening this long (benchmarks)
+  // Hypothesis-and-test shortcuts (ours; both off gives the paper's sequence of exact pointing
+  // and full focus at every candidate): stop pointing at the first spot on the candidate's
+  // region, and leave a candidate as soon as its focus search shows it cannot beat the best so far.
+  bool measure_anywhere_on_surface = true;
+  bool bound_by_best_so_far = true;
 };
 
 struct MissionCandidate {
