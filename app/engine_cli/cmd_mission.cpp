@@ -2,6 +2,10 @@
 // Writes DIR/report.json (every candidate with the simulator's truth beside it, the chosen
 // surface, step timings), DIR/report.md (Table 4 in the paper's layout) and DIR/audio.wav (the
 // voice recovered while listening).
+// --devices FILE (a device configuration, JSON as in assets/devices/emulated.json; docs/devices.md)
+// runs the same mission through the devices the file names: with emulated devices, the real
+// drivers talk to emulators backed by the simulated world of --scene/--seed (the file's scene and
+// seed when those options are not given), and the report's truth still comes from that world.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -25,17 +29,23 @@ struct Options {
   int candidates = 4;
   bool verbose = false;
   bool no_audio = false;
+  std::string devices;
 };
 
 LDV_REGISTER_COMMAND(
     engine, "mission", "Run the automatic workflow headless on a simulated scene",
     [](CLI::App& sub) -> ldv::cli::Runner {
       auto o = std::make_shared<Options>();
-      sub.add_option("--scene", o->scene, "Scene file, or a name in assets/scenes/");
+      auto* scene_opt =
+          sub.add_option("--scene", o->scene, "Scene file, or a name in assets/scenes/");
       sub.add_option("--duration", o->duration_s, "Device time to run (s)")
           ->check(CLI::PositiveNumber);
       sub.add_option("--out", o->out_dir, "Output folder")->required();
-      sub.add_option("--seed", o->seed, "Simulator seed");
+      auto* seed_opt = sub.add_option("--seed", o->seed, "Simulator seed");
+      sub.add_option("--devices", o->devices,
+                     "Device configuration file (JSON, e.g. assets/devices/emulated.json): run "
+                     "through its drivers / emulators")
+          ->check(CLI::ExistingFile);
       sub.add_option("--focus", o->focus, "Focus strategy")
           ->check(CLI::IsMember({"builtin", "paper", "fast"}));
       sub.add_option("--pointing", o->pointing, "Pointing method")
@@ -46,7 +56,7 @@ LDV_REGISTER_COMMAND(
           ->check(CLI::Range(1, 16));
       sub.add_flag("--verbose", o->verbose, "Print the mission's log to stderr");
       sub.add_flag("--no-audio", o->no_audio, "Do not write audio.wav");
-      return [o](const ldv::cli::Context& ctx) {
+      return [o, scene_opt, seed_opt](const ldv::cli::Context& ctx) {
         namespace fs = std::filesystem;
         std::error_code ec;
         fs::create_directories(o->out_dir, ec);
@@ -60,6 +70,9 @@ LDV_REGISTER_COMMAND(
         c.seed = o->seed;
         c.calibration_path = o->calibration;
         c.log_to_stderr = o->verbose;
+        c.devices_config = o->devices;
+        c.scene_from_devices = scene_opt->count() == 0;
+        c.seed_from_devices = seed_opt->count() == 0;
         c.mission.duration_s = o->duration_s;
         c.mission.max_candidates = o->candidates;
         c.mission.focus = *ldv::control::focus_strategy_from_string(o->focus);

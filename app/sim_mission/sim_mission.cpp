@@ -1,5 +1,6 @@
 #include "sim_mission.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -14,6 +15,10 @@
 #if __has_include("ldv/calib/calibration_file.h")
 #include "ldv/calib/calibration_file.h"
 #define LDV_SIM_MISSION_HAS_CALIB 1
+#endif
+#if __has_include("ldv/drivers/make_devices.h")
+#include "ldv/drivers/make_devices.h"
+#define LDV_SIM_MISSION_HAS_DRIVERS 1
 #endif
 #if __has_include("ldv/audio/pipeline.h")
 #include "ldv/audio/pipeline.h"
@@ -41,20 +46,89 @@ CandidateTruth truth_now(const Vibrometer& ldv) {
   return t;
 }
 
+#ifdef LDV_SIM_MISSION_HAS_DRIVERS
+std::string describe(const char* mode, const std::string& endpoint) {
+  return std::string(mode) + ": " + endpoint;
+}
+
+// The devices a configuration file names, the simulator (if any) built on the file's clock with
+// its world kept for the calibration and the truth.
+Status open_configured_devices(const SimMissionConfig& config,
+                               std::shared_ptr<drivers::DeviceRig>& rig,
+                               std::shared_ptr<sim::World>& world, MissionDevices& info) {
+  auto dc = drivers::load_device_config(config.devices_config);
+  if (!dc) return dc.status();
+  if (!config.scene_from_devices || dc->scene.empty()) dc->scene = config.scene;
+  if (!config.seed_from_devices) dc->seed = config.seed;
+  drivers::FactoryHooks hooks;
+  hooks.make_sim = [&world](const drivers::DeviceConfig& c,
+                            std::shared_ptr<Clock> clock) -> Result<DeviceSet> {
+    try {
+      return sim::make_sim_devices_from_scene(sim::scene_path(c.scene), clock, c.seed, &world);
+    } catch (const std::exception& e) {
+      return Status(StatusCode::invalid_argument, c.source + ": scene: " + e.what());
+    }
+  };
+  auto r = drivers::make_device_rig(*dc, hooks);
+  if (!r) return r.status();
+  rig = *r;
+  info.source = config.devices_config;
+  info.scene = dc->scene;
+  info.seed = dc->seed;
+  info.fast_clock = rig->devices.clock->is_fast();
+  info.ptu = rig->ptu_driver
+                 ? describe(to_string(dc->ptu.mode), rig->ptu_driver->transport_description())
+                 : "sim";
+  info.camera = rig->camera_driver ? describe(to_string(dc->camera.mode),
+                                              rig->camera_driver->transport_description())
+                                   : "sim";
+  info.ldv = rig->ldv_driver
+                 ? describe(to_string(dc->ldv.mode), rig->ldv_driver->transport_description())
+                 : "sim";
+  info.velocity = to_string(dc->velocity.mode);
+  return {};
+}
+#endif
+
 }  // namespace
 
 Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
+  const auto real_t0 = std::chrono::steady_clock::now();
   std::shared_ptr<sim::World> world;
-  auto clock = make_clock(true);
+  SimMissionResult out;
   DeviceSet d;
-  try {
-    d = sim::make_sim_devices_from_scene(sim::scene_path(config.scene), clock, config.seed, &world);
-  } catch (const std::exception& e) {
-    return Status(StatusCode::invalid_argument, std::string("scene: ") + e.what());
+  // The simulated vibrometer whose truth goes in the report: the mission's own LDV when it is
+  // simulated, else the one behind the emulator (null for a real LDV: no truth then).
+  std::shared_ptr<Vibrometer> truth_ldv;
+#ifdef LDV_SIM_MISSION_HAS_DRIVERS
+  std::shared_ptr<drivers::DeviceRig> rig;  // drivers, emulators and the simulator behind them
+#endif
+  if (!config.devices_config.empty()) {
+#ifdef LDV_SIM_MISSION_HAS_DRIVERS
+    if (Status s = open_configured_devices(config, rig, world, out.devices); !s.ok()) return s;
+    d = rig->devices;
+    truth_ldv = rig->sim.ldv;
+#else
+    return Status(StatusCode::not_supported, "built without ldv_drivers: --devices unavailable");
+#endif
+  } else {
+    try {
+      d = sim::make_sim_devices_from_scene(sim::scene_path(config.scene), make_clock(true),
+                                           config.seed, &world);
+    } catch (const std::exception& e) {
+      return Status(StatusCode::invalid_argument, std::string("scene: ") + e.what());
+    }
+    truth_ldv = d.ldv;
+    out.devices.scene = config.scene;
+    out.devices.seed = config.seed;
   }
-  if (!d.complete()) return Status(StatusCode::disconnected, "simulated devices incomplete");
+  if (!d.complete()) return Status(StatusCode::disconnected, "devices incomplete");
+  auto clock = d.clock;
   geom::RigCalibration calib;
   if (config.calibration_path.empty()) {
+    if (!world)
+      return Status(StatusCode::invalid_argument,
+                    "no simulated scene behind these devices: give a calibration file");
     calib = sim::dev_calibration_from_scene(*world);
   } else {
 #ifdef LDV_SIM_MISSION_HAS_CALIB
@@ -65,7 +139,6 @@ Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
     return Status(StatusCode::not_supported, "built without ldv_calib: cannot load a calibration");
 #endif
   }
-  SimMissionResult out;
   out.calibration_source = calib.source;
 
   control::MissionHooks hooks;
@@ -105,7 +178,7 @@ Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
     auto& row = out.truth[selection];
     const std::size_t i = std::size_t(std::stoi(c.label.substr(1))) - 1;
     if (row.size() <= i) row.resize(i + 1);
-    if (c.pointed) row[i] = truth_now(*d.ldv);
+    if (c.pointed && truth_ldv) row[i] = truth_now(*truth_ldv);
   };
   out.report = control::run_mission(d, calib, config.mission, hooks);
 #ifdef LDV_SIM_MISSION_HAS_AUDIO
@@ -114,6 +187,13 @@ Result<SimMissionResult> run_sim_mission(const SimMissionConfig& config) {
     if (Status s = recorder->close(); !s.ok()) return s;
   }
 #endif
+#ifdef LDV_SIM_MISSION_HAS_DRIVERS
+  if (rig) {
+    out.devices.link_stats = drivers::to_string(rig->total_link_stats());
+    out.devices.faults_injected = rig->faults_injected();
+  }
+#endif
+  out.real_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - real_t0).count();
   out.truth.resize(out.report.selections.size());
   for (std::size_t k = 0; k < out.truth.size(); ++k)
     out.truth[k].resize(out.report.selections[k].candidates.size());
@@ -138,6 +218,12 @@ nlohmann::json to_json(const SimMissionResult& r) {
   j["focus"] = rep.focus_strategy;
   j["pointing"] = rep.pointing_method;
   j["calibration"] = r.calibration_source;
+  j["devices"] = {{"source", r.devices.source},   {"scene", r.devices.scene},
+                  {"seed", r.devices.seed},       {"fast_clock", r.devices.fast_clock},
+                  {"ptu", r.devices.ptu},         {"camera", r.devices.camera},
+                  {"ldv", r.devices.ldv},         {"velocity", r.devices.velocity},
+                  {"link", r.devices.link_stats}, {"faults_injected", r.devices.faults_injected}};
+  j["real_s"] = r.real_s;
   j["start_s"] = rep.start_s;
   j["end_s"] = rep.end_s;
   j["first_detection_s"] = rep.first_detection_s;
@@ -203,6 +289,11 @@ std::string table4_markdown(const SimMissionResult& r) {
     << "Focus: " << r.report.focus_strategy << ", pointing: " << r.report.pointing_method
     << ", calibration: " << r.calibration_source << ". Status: " << r.report.status.to_string()
     << ".\n\n";
+  if (r.devices.source != "simulator")
+    s << "Devices: " << r.devices.source << " (PTU " << r.devices.ptu << "; camera "
+      << r.devices.camera << "; LDV " << r.devices.ldv << "; velocity " << r.devices.velocity
+      << "), simulated world " << r.devices.scene << " seed " << r.devices.seed
+      << ". Link: " << r.devices.link_stats << ".\n\n";
   std::snprintf(b, sizeof b, "Device time from first person detection to listening: %.2f s.\n\n",
                 r.report.detection_to_listening_s());
   s << b;

@@ -3,6 +3,10 @@
 // simulator's truth put beside each measurement afterwards: shared by `ldv-engine mission` and
 // `ldv-bench mission`. The mission itself never sees the truth; it is read only once the mission
 // has returned.
+// With a device configuration file (devices_config) the mission talks to what the file names:
+// for emulated devices the real drivers over a pseudo-terminal or loopback socket to emulators
+// backed by the same simulated world; the truth is still read from that world (the simulated
+// devices behind the emulators), never through the drivers.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -20,6 +24,23 @@ struct SimMissionConfig {
   std::string calibration_path;  // empty: the scene rig's dev calibration
   std::string audio_wav_path;    // empty: no audio written
   bool log_to_stderr = false;    // the mission's log and phases, with device time
+  // Device configuration file (ldv::drivers::load_device_config: JSON as in
+  // assets/devices/emulated.json). Empty: the simulated devices directly. Its sim and emulated
+  // devices are backed by the simulator on `scene` and `seed` unless the flags below ask for the
+  // file's own scene and seed.
+  std::string devices_config;
+  bool scene_from_devices = false, seed_from_devices = false;
+};
+
+// What the mission talked to, for the report.
+struct MissionDevices {
+  std::string source = "simulator";  // "simulator" or the configuration file
+  std::string ptu = "sim", camera = "sim", ldv = "sim", velocity = "sim";  // mode: endpoint
+  std::string scene;
+  std::uint64_t seed = 0;
+  bool fast_clock = true;
+  std::string link_stats;  // the drivers' request / retry / recovery counts
+  std::uint64_t faults_injected = 0;
 };
 
 struct CandidateTruth {
@@ -38,6 +59,8 @@ struct SimMissionResult {
   bool chose_truly_best_first = false;
   std::string calibration_source;
   std::uint64_t audio_frames = 0;
+  MissionDevices devices;
+  double real_s = 0;  // wall-clock seconds the mission took
 };
 
 // Throws nothing; bad scene or calibration files come back as errors naming the file.

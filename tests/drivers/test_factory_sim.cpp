@@ -1,10 +1,9 @@
 // The factory with the simulator behind the emulators: the emulated device set answers like the
 // simulated one, and the probe reports every device.
-// : written but never run yet - the drivers build here had a simulator compiled from two
-// versions of its headers (it crashed inside ldv_sim's Scene); enable once run on a clean build.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "ldv/drivers/make_devices.h"
 
@@ -15,7 +14,9 @@ namespace {
 DeviceConfig emulated_config() {
   auto c = load_device_config(std::string(LDV_SOURCE_DIR) + "/assets/devices/emulated.json");
   EXPECT_TRUE(c.ok()) << c.status().to_string();
-  c->scene = std::string(LDV_SOURCE_DIR) + "/" + c->scene;
+  // The loader finds the file's relative scene path from the file's folder's parents.
+  EXPECT_TRUE(std::filesystem::path(c->scene).is_absolute() || std::filesystem::exists(c->scene))
+      << c->scene;
   return *c;
 }
 

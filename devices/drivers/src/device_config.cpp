@@ -242,7 +242,25 @@ Result<DeviceConfig> load_device_config(const std::filesystem::path& file) {
   if (!in) return Status(StatusCode::io_error, file.string() + ": cannot open");
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_device_config(ss.str(), file.string());
+  auto c = parse_device_config(ss.str(), file.string());
+  if (!c) return c;
+  // A relative scene path that does not exist from the current folder is looked up from the
+  // file's folder and then its parents (assets/devices/emulated.json names
+  // assets/scenes/corridor.json, relative to the repository root).
+  namespace fs = std::filesystem;
+  const fs::path scene(c->scene);
+  if (!c->scene.empty() && scene.is_relative() && !fs::exists(scene)) {
+    std::error_code ec;
+    for (fs::path dir = fs::absolute(file, ec).parent_path(); !ec && !dir.empty();
+         dir = dir.parent_path()) {
+      if (fs::exists(dir / scene)) {
+        c->scene = (dir / scene).lexically_normal().string();
+        break;
+      }
+      if (dir == dir.root_path()) break;
+    }
+  }
+  return c;
 }
 
 }  // namespace ldv::drivers
