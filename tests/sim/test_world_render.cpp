@@ -139,7 +139,9 @@ TEST(WorldRender, SpeckleShowsSeveralBlobsAndChangesWhenTheSpotMoves) {
   const int best = best_step(*w, w->trace_beam(pt.pan_rad, pt.tilt_rad, 0).distance_m);
   RenderOptions o;
   o.noise = false;
-  o.beam = BeamState{pt, false, true, best + 30};  // defocused: blobs resolve
+  // Defocused far enough that the blobs resolve without clipping: the spot's peak irradiance is
+  // its power over its area, so a spot a few mm across saturates the camera at any zoom.
+  o.beam = BeamState{pt, false, true, best + 150};
   const cv::Mat a = r.render(view, o);
   const SpotRender s = r.last_spot();
   RenderOptions dark = o;
@@ -147,10 +149,10 @@ TEST(WorldRender, SpeckleShowsSeveralBlobsAndChangesWhenTheSpotMoves) {
   const cv::Mat bg = r.render(view, dark);
   const int blobs = count_blobs(a, bg, s.pixel, 2 * s.radius_px);
   EXPECT_GE(blobs, 3) << "radius " << s.radius_px;
-  // Same spot: same pattern. Moved by several spot diameters: a different one.
+  // Same spot: same pattern. Moved by over a spot diameter: a different one.
   EXPECT_EQ(cv::norm(a, r.render(view, o), cv::NORM_L1), 0.0);
   RenderOptions moved = o;
-  const double step = 4 * s.spot_diameter_m / s.hit.distance_m;  // beam angle
+  const double step = 1.5 * s.spot_diameter_m / s.hit.distance_m;  // beam angle: a new cell
   moved.beam->ptu.tilt_rad += step;
   const cv::Mat b = r.render(view, moved);
   const SpotRender s2 = r.last_spot();

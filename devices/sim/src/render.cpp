@@ -479,18 +479,36 @@ struct Renderer::Impl {
         2 * 633e-9 * hit.distance_m / (geom::kPi * 0.004) * std::sqrt(1 + 3 * x * x);
 #endif
     // Image of the spot: its geometric size plus the lens blur, with the energy the camera
-    // collects: (f / z)^2 for a constant f-number, times (f_wide / f)^1.15 because a PTZ lens's
-    // f-number rises with zoom. A focused spot at 30 m then peaks near 90 grey levels at wide
-    // zoom and saturates a few pixels at full zoom.
+    // collects. Photometry: the surface scatters the beam's power P (diffusely, reflectance
+    // rho); the lens of aperture D = f / N at range z collects a fraction ~ (D / z)^2 of it,
+    // so the spot's image holds E_spot ~ rho P (f / (N z))^2. The same lens images the ambient
+    // lit scene at an irradiance ~ rho E_amb / N^2 per unit image area, and the camera's
+    // exposure (auto exposure; here the fixed grey scale of the background, drawn the same at
+    // every zoom) maps that to a fixed grey level. In grey levels x pixels the spot therefore
+    // carries kEnergy (f / z)^2 with kEnergy = 255 P / E_amb (E_amb: the ambient irradiance
+    // that shows a white surface at full scale): the f-number cancels, and a PTZ lens whose
+    // f-number rises with zoom dims the spot and the background alike. (Session 1 also dimmed
+    // the spot alone by (f_wide / f)^1.15, up to 48x at full zoom; that made the spot's
+    // contrast fall with zoom, which a real camera does not show.) The peak grey level is
+    // E_spot / w^2: once the spot is resolved (w_geom > blur) it no longer depends on zoom or
+    // range except through the beam's own diameter (the laser irradiance on the surface).
+    // Scale check: a 1 mW HeNe beam on a wall lit at ~300 lux (~1.2 W/m^2 visible) puts as
+    // much light in the spot as 8e-4 m^2 of the lit wall (kEnergy ~ 0.2); at f = 938 px and
+    // z = 30 m one pixel sees 1.0e-3 m^2, so the spot holds ~0.8 of a white pixel, ~200 grey
+    // levels x px, against kEnergy's 0.113 x (938 / 30)^2 = 110 (a dimmer beam or more light).
+    // A focused spot at 30 m peaks near 90 grey levels at wide zoom (as before), near 20 at
+    // 172 m and f = 2500 px (the lab's back wall), and saturates its core at long zoom (the
+    // sensor knee below keeps the profile monotone and symmetric). Retro tape returns ~3x.
+    // Left out: the surface's own 633 nm reflectance (the spot assumes a mid-grey diffuse
+    // surface, like the level model's per-surface q) and the camera's gamma (the spot adds in
+    // grey levels).
     constexpr double kBlurPx = 1.1;
     constexpr double kEnergy = 0.113;
-    constexpr double kApertureExponent = 1.15;
     const double scale = f / std::max(p_cam.z(), 1e-6);
     const double w_geom = 0.5 * spot.spot_diameter_m * scale;
     const double w = std::sqrt(w_geom * w_geom + kBlurPx * kBlurPx);
     const double reflect = hit.optics.retro_reflective ? 3.0 : 1.0;
-    const double aperture = std::pow(scene->ptz.focal_wide_px / f, kApertureExponent);
-    const double energy = kEnergy * scale * scale * aperture * reflect;  // peak * w^2
+    const double energy = kEnergy * scale * scale * reflect;  // peak * w^2
     spot.radius_px = w;
     spot.peak = energy / (w * w);
     spot.drawn = true;
