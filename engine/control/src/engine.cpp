@@ -22,15 +22,31 @@ DevicePlant::DevicePlant(const DeviceSet& devices, const SafetyInterlock& interl
 }
 
 Status DevicePlant::move_ptu(geom::PanTilt target, std::stop_token stop) {
+  return move_ptu(target, stop, {});
+}
+
+Status DevicePlant::move_ptu(geom::PanTilt target, std::stop_token stop,
+                             const WhileMoving& while_moving) {
   if (!devices_.ptu) return {StatusCode::disconnected, "no PTU"};
+  const WhileMoving both = [&] {
+    apply_pending_focus();
+    if (while_moving) while_moving();
+  };
   if (devices_.ldv)
-    return move_ptu_blanking(*devices_.ptu, *devices_.ldv, interlock_, target, speed_, stop);
-  return move_ptu_safely(*devices_.ptu, interlock_, target, speed_, stop);
+    return move_ptu_blanking(*devices_.ptu, *devices_.ldv, interlock_, target, speed_, stop, both,
+                             &speeds_);
+  return move_ptu_safely(*devices_.ptu, interlock_, target, speed_, stop, both, &speeds_);
 }
 
 void DevicePlant::expect_spot_at_range(double range_m) {
   if (!focus_law_ || !devices_.ldv || !(range_m > 0)) return;
-  const int step = static_cast<int>(std::lround(focus_law_->step_for_distance(range_m)));
+  pending_focus_step_ = static_cast<int>(std::lround(focus_law_->step_for_distance(range_m)));
+}
+
+void DevicePlant::apply_pending_focus() {
+  if (!pending_focus_step_ || !devices_.ldv) return;
+  const int step = *pending_focus_step_;
+  pending_focus_step_.reset();
   // Near best focus the spot barely changes size: leave the motor alone within 20 steps.
   if (auto now = devices_.ldv->focus_step(); now && std::abs(*now - step) <= 20) return;
   (void)devices_.ldv->set_focus_step(step);  // best effort: a failed command only blurs the spot
@@ -46,6 +62,7 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
 #ifdef LDV_CONTROL_HAS_VISION
   if (!devices_.camera || !devices_.ldv) return Status(StatusCode::disconnected, "no camera/LDV");
   if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
+  apply_pending_focus();
   // Laser off, one frame; laser on, one frame; the difference leaves only the spot.
   if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
   auto off = devices_.camera->grab();

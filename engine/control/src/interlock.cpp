@@ -151,44 +151,98 @@ Status SafetyInterlock::check_slew(geom::PanTilt from, geom::PanTilt to) const {
 }
 
 namespace {
-// Straight-line slew in angle space from `from` (already checked by the caller).
-Status slew(PanTiltUnit& ptu, geom::PanTilt from, geom::PanTilt target, double speed_rad_s) {
+// Moves of at most this many counts on each axis are "small": their path, whatever the axis
+// speeds, stays inside the box between start and end.
+constexpr double kSmallMoveCounts = 4.0;
+
+bool small_move(geom::PanTilt from, geom::PanTilt to, geom::PanTilt resolution) {
+  return resolution.pan_rad > 0 && resolution.tilt_rad > 0 &&
+         std::abs(to.pan_rad - from.pan_rad) <= kSmallMoveCounts * resolution.pan_rad + 1e-12 &&
+         std::abs(to.tilt_rad - from.tilt_rad) <= kSmallMoveCounts * resolution.tilt_rad + 1e-12;
+}
+
+// The path check for a slew. A small move may run at any speeds: its box's four edges are
+// checked (a zone, much larger than the box, that reaches inside it crosses an edge).
+Status check_path(const SafetyInterlock& interlock, geom::PanTilt from, geom::PanTilt to,
+                  bool small) {
+  if (!small) return interlock.check_slew(from, to);
+  for (const geom::PanTilt corner :
+       {geom::PanTilt{to.pan_rad, from.tilt_rad}, geom::PanTilt{from.pan_rad, to.tilt_rad}}) {
+    if (Status s = interlock.check_slew(from, corner); !s.ok()) return s;
+    if (Status s = interlock.check_slew(corner, to); !s.ok()) return s;
+  }
+  return {};
+}
+
+// Slew from `from` (its path already checked by the caller): proportional speeds for a straight
+// path, except that a small move keeps speeds that are fast enough.
+Status slew(PanTiltUnit& ptu, geom::PanTilt from, geom::PanTilt target, double speed_rad_s,
+            bool small, const WhileMoving& while_moving, PtuSpeeds* speeds) {
   const double dp = std::abs(target.pan_rad - from.pan_rad);
   const double dt = std::abs(target.tilt_rad - from.tilt_rad);
   const double big = std::max(dp, dt);
-  if (big > 0) {
+  std::optional<geom::PanTilt> want;
+  if (small) {
+    const bool fast_enough = speeds && speeds->set_rad_s &&
+                             speeds->set_rad_s->pan_rad >= 0.1 * speed_rad_s &&
+                             speeds->set_rad_s->tilt_rad >= 0.1 * speed_rad_s;
+    if (!fast_enough) want = geom::PanTilt{speed_rad_s, speed_rad_s};
+  } else if (big > 0) {
     // Proportional speeds: both axes arrive together, so the path is the checked straight line.
-    const double vp = std::max(speed_rad_s * dp / big, 1e-3);
-    const double vt = std::max(speed_rad_s * dt / big, 1e-3);
-    if (Status s = ptu.set_speed(vp, vt); !s.ok()) return s;
+    // (Always sent: a device that reconnected may have forgotten them.)
+    want = geom::PanTilt{std::max(speed_rad_s * dp / big, 1e-3),
+                         std::max(speed_rad_s * dt / big, 1e-3)};
+  }
+  if (want) {
+    if (speeds) speeds->set_rad_s.reset();  // unknown until the device confirms
+    if (Status s = ptu.set_speed(want->pan_rad, want->tilt_rad); !s.ok()) return s;
+    if (speeds) speeds->set_rad_s = want;
   }
   if (Status s = ptu.move_to(target.pan_rad, target.tilt_rad); !s.ok()) return s;
+  if (while_moving) while_moving();
   return ptu.await_motion();
+}
+
+geom::PanTilt resolution_of(PanTiltUnit& ptu, PtuSpeeds* speeds) {
+  // Only callers that keep speeds take the small-move path (they also keep the PTU's limits).
+  if (!speeds) return {};
+  if (!speeds->resolution) {
+    auto lim = ptu.limits();
+    if (!lim) return {};
+    speeds->resolution = geom::PanTilt{lim->pan_resolution_rad, lim->tilt_resolution_rad};
+  }
+  return *speeds->resolution;
 }
 }  // namespace
 
 Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
-                       double speed_rad_s, std::stop_token stop) {
+                       double speed_rad_s, std::stop_token stop, const WhileMoving& while_moving,
+                       PtuSpeeds* speeds) {
   if (stop.stop_requested()) return {StatusCode::cancelled, "move cancelled"};
   auto from = ptu.position();
   if (!from) return from.status();
-  if (Status s = interlock.check_slew(*from, target); !s.ok()) return s;
-  return slew(ptu, *from, target, speed_rad_s);
+  const bool small = small_move(*from, target, resolution_of(ptu, speeds));
+  if (Status s = check_path(interlock, *from, target, small); !s.ok()) return s;
+  return slew(ptu, *from, target, speed_rad_s, small, while_moving, speeds);
 }
 
 Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock,
-                         geom::PanTilt target, double speed_rad_s, std::stop_token stop) {
+                         geom::PanTilt target, double speed_rad_s, std::stop_token stop,
+                         const WhileMoving& while_moving, PtuSpeeds* speeds) {
   if (stop.stop_requested()) return {StatusCode::cancelled, "move cancelled"};
   auto from = ptu.position();
   if (!from) return from.status();
-  if (interlock.check_slew(*from, target).ok()) return slew(ptu, *from, target, speed_rad_s);
-  // The straight slew would sweep the beam over a zone: it may still end somewhere safe.
+  const bool small = small_move(*from, target, resolution_of(ptu, speeds));
+  if (check_path(interlock, *from, target, small).ok())
+    return slew(ptu, *from, target, speed_rad_s, small, while_moving, speeds);
+  // The slew would sweep the beam over a zone: it may still end somewhere safe.
   if (Status s = interlock.check_pose(target); !s.ok()) return s;
   auto laser = ldv.laser_on();
   if (!laser) return laser.status();
   if (*laser)
     if (Status s = ldv.set_laser(false); !s.ok()) return s;  // no beam, no move: nothing to risk
-  if (Status s = slew(ptu, *from, target, speed_rad_s); !s.ok()) return s;
+  if (Status s = slew(ptu, *from, target, speed_rad_s, small, while_moving, speeds); !s.ok())
+    return s;
   return *laser ? ldv.set_laser(true) : Status{};
 }
 

@@ -1,9 +1,10 @@
+#include "ldv/control/mission.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include "ldv/control/focus.h"
 #include "ldv/control/interlock.h"
-#include "ldv/control/mission.h"
 #include "ldv/geometry/triangulation.h"
 
 #if __has_include("ldv/vision/targets.h")
@@ -243,7 +244,9 @@ class Mission {
     fr.memory = &memory_;
     fr.allow_full_range_sweep = false;
     fr.worth_level = worth_level;
-    const FocusOutcome f = make_focuser(o_.focus)->focus(*d_.ldv, *d_.clock, fr, stop_);
+    // One focuser for the mission: it keeps the device's focus range and the peak width it learns.
+    if (!focuser_) focuser_ = make_focuser(o_.focus);
+    const FocusOutcome f = focuser_->focus(*d_.ldv, *d_.clock, fr, stop_);
     c.focus_time_s = now() - t1;
     if (!f.status.ok()) {
       c.note = "focus: " + f.status.to_string();
@@ -330,8 +333,12 @@ class Mission {
     // Back to the best surface: its PTU angles and focus step are known, no search needed.
     phase("returning to " + c.label);
     t = now();
-    if (Status s = plant_.move_ptu(c.ptu, stop_); !s.ok()) return s;
-    if (Status s = d_.ldv->set_focus_step(*c.focus_step); !s.ok()) return s;
+    Status focused;
+    if (Status s =
+            plant_.move_ptu(c.ptu, stop_, [&] { focused = d_.ldv->set_focus_step(*c.focus_step); });
+        !s.ok())
+      return s;
+    if (!focused.ok()) return focused;
     step("return", t);
     sel.listening_s = now();
     if (h_.on_selection) h_.on_selection(sel);
@@ -343,6 +350,12 @@ class Mission {
       return {StatusCode::disconnected, "the mission needs a camera, a PTU and an LDV"};
     if (calib_.intrinsics.empty()) return {StatusCode::invalid_argument, "no camera intrinsics"};
     (void)d_.ldv->set_laser(true);
+    // While waiting for a person the focus parks at the middle of the scene's range (geometric
+    // mean of near and far), so the first candidate's pre-focus is a short move, not a sweep
+    // across the motor's travel. Best effort: a refused step only costs that move later.
+    const double park_m = std::sqrt(o_.near_m * o_.far_m);
+    (void)d_.ldv->set_focus_step(
+        static_cast<int>(std::lround(calib_.focus.step_for_distance(park_m))));
     phase("detecting");
     double t = now();
     auto person = detect_person(o_.detect_timeout_s);
@@ -434,6 +447,7 @@ class Mission {
   SafetyInterlock interlock_;
   DevicePlant plant_;
   FocusMemory memory_;
+  std::unique_ptr<Focuser> focuser_;
   std::optional<double> last_range_;
   int zoom_ = 0;
   MissionReport rep_;

@@ -160,9 +160,9 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
                   "inverse pointing failed");
     const double z = (target - aim_ray.origin).dot(axis);
     const PanTilt cmd = best_quantised(rig, cam, inv->ptu, plant.ptu_resolution(), z, aim_px);
+    plant.expect_spot_at_range(target.norm());
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
     out.iterations = it;
-    plant.expect_spot_at_range(target.norm());
     auto obs = observe(plant, rig, cam, req, opt.spot_retries, stop);
     if (!obs) return done(obs.status(), "observation failed");
     current = obs->ptu;
@@ -322,9 +322,9 @@ PointingOutcome point_paper(PointingPlant& plant, const geom::RigCalibration& ca
         std::abs((j.inverse() * dp)(1)) > 0.5 * res.tilt_rad)
       step(1) = std::copysign(res.tilt_rad, step(1));
     const PanTilt cmd{obs->ptu.pan_rad + step(0), obs->ptu.tilt_rad + step(1)};
+    plant.expect_spot_at_range(obs->tri->distance_m);
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
     out.iterations = it;
-    plant.expect_spot_at_range(obs->tri->distance_m);
     auto next = observe(plant, rig, cam, req, 1, stop);
     if (!next) return done(next.status(), "observation failed");
     record(out, *next, 0.0, req.destination_px);

@@ -41,10 +41,14 @@ class DevicePlant final : public PointingPlant {
   DevicePlant(const DeviceSet& devices, const SafetyInterlock& interlock, double ptu_speed_rad_s,
               std::optional<geom::FocusLaw> focus_law = std::nullopt);
   Status move_ptu(geom::PanTilt target, std::stop_token stop) override;
+  // The same, running `while_moving` (another device's commands) while the PTU travels.
+  Status move_ptu(geom::PanTilt target, std::stop_token stop, const WhileMoving& while_moving);
   Result<geom::PanTilt> ptu_position() override;
   geom::PanTilt ptu_resolution() const override { return resolution_; }
   Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
                                     std::stop_token stop) override;
+  // Sets the focus for that range during the next PTU move, or before the next spot search if no
+  // move comes first (the focus motor and the PTU run at the same time).
   void expect_spot_at_range(double range_m) override;
   // The last laser-on frame the detector looked at.
   const cv::Mat& last_frame() const { return last_on_; }
@@ -55,7 +59,11 @@ class DevicePlant final : public PointingPlant {
   double speed_;
   geom::PanTilt resolution_;
   std::optional<geom::FocusLaw> focus_law_;
+  std::optional<int> pending_focus_step_;
+  PtuSpeeds speeds_;  // this plant is the PTU's only mover
   cv::Mat last_on_;
+
+  void apply_pending_focus();
 };
 
 class Engine {

@@ -12,6 +12,7 @@
 // The slew is the straight line in PTU angles (move_ptu_safely sets the axis speeds in
 // proportion so the device follows it), sampled finely enough that the beam's image moves less
 // than margin_px between samples.
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -69,14 +70,29 @@ class SafetyInterlock {
   std::vector<KeepOutZone> no_go_, persons_;
 };
 
+// Work for another device while the PTU travels (a PTU move is commanded, then awaited): run
+// after the move has started and before waiting for its end, so its device time overlaps the slew.
+using WhileMoving = std::function<void()>;
+
+// The axis speeds a caller last set on its PTU (the device cannot be asked). With it a move of a
+// few counts keeps the speeds it finds when they are fast enough instead of sending new ones: its
+// path stays inside the small box between start and end, which is checked edge by edge instead.
+struct PtuSpeeds {
+  std::optional<geom::PanTilt> set_rad_s;
+  std::optional<geom::PanTilt> resolution;  // one count per axis, read once from the device
+};
+
 // Checks the slew from the PTU's current position, sets the axis speeds in proportion (straight
-// path in angle space), moves and waits for the end of the motion. Nothing moves when refused.
+// path in angle space), moves and waits for the end of the motion. Nothing moves when refused
+// (and while_moving does not run).
 Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom::PanTilt target,
-                       double speed_rad_s, std::stop_token stop = {});
+                       double speed_rad_s, std::stop_token stop = {},
+                       const WhileMoving& while_moving = {}, PtuSpeeds* speeds = nullptr);
 
 // The same, except that a slew across a zone to a safe destination is made with the laser off
 // (switched back on on arrival if it was on). A destination inside a zone is still refused.
 Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock,
-                         geom::PanTilt target, double speed_rad_s, std::stop_token stop = {});
+                         geom::PanTilt target, double speed_rad_s, std::stop_token stop = {},
+                         const WhileMoving& while_moving = {}, PtuSpeeds* speeds = nullptr);
 
 }  // namespace ldv::control

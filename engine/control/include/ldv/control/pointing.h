@@ -42,10 +42,10 @@ class PointingPlant {
   // beam between the scene's near and far ranges); not_found-like errors when there is no spot.
   virtual Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
                                             std::stop_token stop) = 0;
-  // Called before looking for the spot with the range (along the beam) where it is expected to
-  // land. A badly defocused LDV beam spreads its light over a spot tens of pixels wide that the
-  // camera can barely see, so the device plant sets the focus for that range first (one focus
-  // command; eq. 13). Synthetic plants ignore it.
+  // Called before the move that should put the spot there, with the range (along the beam) where
+  // it is expected to land. A badly defocused LDV beam spreads its light over a spot tens of
+  // pixels wide that the camera can barely see, so the device plant sets the focus for that range
+  // (one focus command; eq. 13) while the PTU travels. Synthetic plants ignore it.
   virtual void expect_spot_at_range(double range_m) { (void)range_m; }
 };
 
