@@ -7,9 +7,13 @@
 //    read-back: faults_injected / faults_recovered.
 //  - the same short device script run directly on the simulator and through the emulated devices
 //    (same scene, same seed): differences in positions, focus and level.
-//  The mission comparison (same_chosen_surface, max_distance_difference_m) needs the engine's
-//  mission (ldv_control); until it exists it is reported as not done.
+//  - the same seeded mission (app/sim_mission, control::run_mission) run directly on the
+//    simulator and through the emulated devices of --devices: same_chosen_surface (1/0, by the
+//    truth surface of each run's chosen candidate, over every seed given) and
+//    max_distance_difference_m (over surfaces both runs measured, candidates paired by their
+//    truth surface), with both runs' device times step by step.
 #if __has_include("ldv/drivers/make_devices.h")
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,12 +22,17 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli/registry.h"
 #include "ldv/drivers/make_devices.h"
 #include "ldv/drivers/polytec_codec.h"
 #include "ldv/drivers/ptu_codec.h"
 #include "ldv/drivers/visca_codec.h"
+#if __has_include("sim_mission.h")
+#include "sim_mission.h"
+#define LDV_BENCH_DRIVERS_HAS_MISSION 1
+#endif
 
 namespace {
 
@@ -34,6 +43,9 @@ struct Options {
   std::string devices = std::string(LDV_SOURCE_DIR) + "/assets/devices/emulated.json";
   int repeats = 2;
   bool skip_faults = false;
+  std::vector<std::uint64_t> mission_seeds;  // empty: the file's seed
+  double mission_listen_s = 2.0;
+  bool skip_mission = false;
 };
 
 struct Tally {
@@ -342,6 +354,197 @@ ScriptResult run_script(DeviceSet& d) {
   return r;
 }
 
+#ifdef LDV_BENCH_DRIVERS_HAS_MISSION
+// One seed's mission directly and through the emulated devices.
+struct MissionPair {
+  std::uint64_t seed = 0;
+  std::string error;
+  bool same_surface = false;
+  double max_distance_difference_m = 0;
+  double max_true_distance_difference_m = 0;  // between the two runs' spots, by the truth
+  double max_error_vs_truth_m = 0;            // either run's measurement against its own spot
+  int pairs = 0;
+  nlohmann::json details;
+};
+
+std::string chosen_surface(const app::SimMissionResult& r, std::string* label) {
+  if (r.report.selections.empty() || r.truth.empty()) return "";
+  const auto& sel = r.report.selections.front();
+  if (sel.chosen < 0) return "";
+  if (label) *label = sel.candidates[std::size_t(sel.chosen)].label;
+  const auto& t = r.truth.front();
+  return std::size_t(sel.chosen) < t.size() && t[std::size_t(sel.chosen)].hit
+             ? t[std::size_t(sel.chosen)].surface
+             : "";
+}
+
+nlohmann::json mission_summary(const app::SimMissionResult& r) {
+  nlohmann::json j;
+  std::string label;
+  j["status"] = r.report.status.to_string();
+  j["chosen_surface"] = chosen_surface(r, &label);
+  j["chosen"] = label;
+  j["first_detection_s"] = r.report.first_detection_s;
+  j["detection_to_listening_s"] = r.report.detection_to_listening_s();
+  j["real_s"] = r.real_s;
+  j["link"] = r.devices.link_stats;
+  nlohmann::json steps = nlohmann::json::object();
+  for (const auto& st : r.report.steps)
+    if (!steps.contains(st.name)) steps[st.name] = st.end_s - st.start_s;
+  j["step_device_s"] = steps;
+  nlohmann::json cands = nlohmann::json::array();
+  if (!r.report.selections.empty()) {
+    const auto& sel = r.report.selections.front();
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+      const auto& c = sel.candidates[i];
+      const bool t = !r.truth.empty() && i < r.truth.front().size() && r.truth.front()[i].hit;
+      cands.push_back({{"label", c.label},
+                       {"surface", t ? r.truth.front()[i].surface : ""},
+                       {"distance_m", c.distance_m ? nlohmann::json(*c.distance_m) : nullptr},
+                       {"true_distance_m", t ? nlohmann::json(r.truth.front()[i].distance_m)
+                                             : nlohmann::json(nullptr)},
+                       {"focus_step", c.focus_step ? nlohmann::json(*c.focus_step) : nullptr},
+                       {"level", c.mean_level},
+                       {"pointing_iterations", c.pointing_iterations},
+                       {"time_spent_s", c.time_spent_s}});
+    }
+  }
+  j["candidates"] = cands;
+  return j;
+}
+
+MissionPair compare_missions(const std::string& devices_file, const std::string& scene,
+                             std::uint64_t seed, double listen_s) {
+  MissionPair out;
+  out.seed = seed;
+  app::SimMissionConfig c;
+  c.scene = scene;
+  c.seed = seed;
+  c.mission.max_listen_s = listen_s;
+  auto direct = app::run_sim_mission(c);
+  c.devices_config = devices_file;
+  auto emulated = app::run_sim_mission(c);
+  if (!direct || !emulated) {
+    out.error = !direct ? "direct: " + direct.status().to_string()
+                        : "emulated: " + emulated.status().to_string();
+    return out;
+  }
+  const std::string sa = chosen_surface(*direct, nullptr), sb = chosen_surface(*emulated, nullptr);
+  out.same_surface = !sa.empty() && sa == sb;
+  // Candidates paired by their truth surface (the first measured candidate on each surface in
+  // each run; the ranks may order them differently).
+  nlohmann::json pairs = nlohmann::json::array();
+  if (!direct->report.selections.empty() && !emulated->report.selections.empty()) {
+    struct Measured {
+      std::string surface;
+      const control::MissionCandidate* c;
+      double true_m;
+    };
+    auto measured = [](const app::SimMissionResult& r) {
+      std::vector<Measured> v;
+      const auto& cs = r.report.selections.front().candidates;
+      for (std::size_t i = 0; i < cs.size(); ++i)
+        if (cs[i].distance_m && !r.truth.empty() && i < r.truth.front().size() &&
+            r.truth.front()[i].hit)
+          v.push_back({r.truth.front()[i].surface, &cs[i], r.truth.front()[i].distance_m});
+      return v;
+    };
+    const auto ma = measured(*direct), mb = measured(*emulated);
+    std::vector<std::string> done;
+    for (const Measured& a : ma) {
+      if (std::find(done.begin(), done.end(), a.surface) != done.end()) continue;
+      for (const Measured& b : mb)
+        if (b.surface == a.surface) {
+          const double d = std::abs(*a.c->distance_m - *b.c->distance_m);
+          out.max_distance_difference_m = std::max(out.max_distance_difference_m, d);
+          out.max_true_distance_difference_m =
+              std::max(out.max_true_distance_difference_m, std::abs(a.true_m - b.true_m));
+          out.max_error_vs_truth_m =
+              std::max({out.max_error_vs_truth_m, std::abs(*a.c->distance_m - a.true_m),
+                        std::abs(*b.c->distance_m - b.true_m)});
+          ++out.pairs;
+          // The truth at each run's own spot: a difference between the runs with both close to
+          // their truth means the spots differ (the aim moved), not the measurement.
+          pairs.push_back({{"surface", a.surface},
+                           {"direct", a.c->label},
+                           {"emulated", b.c->label},
+                           {"direct_m", *a.c->distance_m},
+                           {"emulated_m", *b.c->distance_m},
+                           {"direct_true_m", a.true_m},
+                           {"emulated_true_m", b.true_m},
+                           {"difference_m", d}});
+          done.push_back(a.surface);
+          break;
+        }
+    }
+  }
+  out.details = {
+      {"seed", seed},
+      {"same_chosen_surface", out.same_surface},
+      {"pairs", pairs},
+      {"device_time_difference_detection_to_listening_s",
+       emulated->report.detection_to_listening_s() - direct->report.detection_to_listening_s()},
+      {"direct", mission_summary(*direct)},
+      {"emulated", mission_summary(*emulated)}};
+  return out;
+}
+#endif
+
+// The mission comparison over the seeds (the file's seed by default).
+void mission_comparison(const Options& o, const DeviceConfig& config, ldv::cli::BenchReport& r,
+                        std::ostringstream& text) {
+#ifdef LDV_BENCH_DRIVERS_HAS_MISSION
+  std::vector<std::uint64_t> seeds = o.mission_seeds;
+  if (seeds.empty()) seeds.push_back(config.seed);
+  bool all_same = true;
+  double max_diff = 0, max_true_diff = 0, max_err = 0;
+  int pairs = 0;
+  nlohmann::json runs = nlohmann::json::array();
+  for (std::uint64_t seed : seeds) {
+    const MissionPair m = compare_missions(o.devices, config.scene, seed, o.mission_listen_s);
+    if (!m.error.empty()) {
+      all_same = false;
+      runs.push_back({{"seed", seed}, {"error", m.error}});
+      text << "mission seed " << seed << ": " << m.error << "\n";
+      continue;
+    }
+    all_same = all_same && m.same_surface;
+    max_diff = std::max(max_diff, m.max_distance_difference_m);
+    max_true_diff = std::max(max_true_diff, m.max_true_distance_difference_m);
+    max_err = std::max(max_err, m.max_error_vs_truth_m);
+    pairs += m.pairs;
+    runs.push_back(m.details);
+    const auto& d = m.details["direct"];
+    const auto& e = m.details["emulated"];
+    char b[512];
+    std::snprintf(
+        b, sizeof b,
+        "mission seed %llu: chosen %s (%s) direct, %s (%s) emulated; %d surfaces "
+        "measured by both, max distance difference %.3f m; detection to listening "
+        "%.2f s direct, %.2f s emulated (device time); real %.1f s vs %.1f s\n",
+        static_cast<unsigned long long>(seed), d["chosen"].get<std::string>().c_str(),
+        d["chosen_surface"].get<std::string>().c_str(), e["chosen"].get<std::string>().c_str(),
+        e["chosen_surface"].get<std::string>().c_str(), m.pairs, m.max_distance_difference_m,
+        d["detection_to_listening_s"].get<double>(), e["detection_to_listening_s"].get<double>(),
+        d["real_s"].get<double>(), e["real_s"].get<double>());
+    text << b;
+  }
+  r.metric("same_chosen_surface", all_same ? 1.0 : 0.0);
+  r.metric("max_distance_difference_m", max_diff);
+  r.metric("mission_surfaces_compared", pairs);
+  r.metric("max_true_distance_difference_m", max_true_diff);
+  r.metric("max_distance_error_vs_truth_m", max_err);
+  r.target("same_chosen_surface", "== 1");
+  r.details["mission_comparison"] = runs;
+#else
+  (void)o;
+  (void)config;
+  r.details["mission_comparison"] =
+      "not done: this build has no ldv_sim_mission (ldv_sim + ldv_control)";
+  text << "mission comparison: not done (no ldv_sim_mission in this build)\n";
+#endif
+}
+
 std::string resolve_scene(const std::string& scene) {
   if (scene.empty() || std::filesystem::path(scene).is_absolute() || std::filesystem::exists(scene))
     return scene;
@@ -358,6 +561,12 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--repeats", o->repeats, "Rounds of every fault kind on every device")
           ->check(CLI::Range(0, 20));
       sub.add_flag("--skip-faults", o->skip_faults, "Only decoders and the script comparison");
+      sub.add_option("--mission-seeds", o->mission_seeds,
+                     "Seeds of the mission comparison (default: the file's seed)");
+      sub.add_option("--mission-listen", o->mission_listen_s,
+                     "Device seconds each mission listens before it stops")
+          ->check(CLI::PositiveNumber);
+      sub.add_flag("--skip-mission", o->skip_mission, "No mission comparison");
       return [o](const ldv::cli::Context& ctx) {
         ldv::cli::BenchReport r;
         r.bench = "drivers";
@@ -444,10 +653,13 @@ LDV_REGISTER_COMMAND(
         r.details["link"] = to_string((*emulated)->total_link_stats());
         text << "faults: " << fr.injected << " injected, " << fr.recovered << " recovered; link "
              << to_string((*emulated)->total_link_stats()) << "\n";
-        r.details["mission_comparison"] =
-            "not done: needs the engine mission (ldv_control), which this build does not have; "
-            "same_chosen_surface and max_distance_difference_m are not reported";
-        text << "mission comparison: not done (no ldv_control mission in this build)\n";
+        if (!o->skip_mission) {
+          // Fresh rigs inside run_sim_mission; the ones above go first (their emulators and the
+          // simulator threads would only compete for the CPU).
+          emulated->reset();
+          direct->reset();
+          mission_comparison(*o, *config, r, text);
+        }
         r.text = text.str();
         return r.print(ctx);
       };
