@@ -384,7 +384,8 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         ours_by_bin[b].add(d, f->truth.pixel, o.match_px);
         paper_by_bin[b].add(p, f->truth.pixel, o.match_px);
         // No spot: laser off in both frames (ours), laser off (paper).
-        const bool ours_false = vision::detect_spot_difference(f->off2, f->off, ray).has_value();
+        const auto ours_false_det = vision::detect_spot_difference(f->off2, f->off, ray);
+        const bool ours_false = ours_false_det.has_value();
         const bool paper_false = vision::detect_spot_paper(f->off, ray).has_value();
         ++ours_acc.no_spot_frames;
         ++paper_acc.no_spot_frames;
@@ -397,20 +398,27 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         auto err = [&](const std::optional<vision::SpotDetection>& x) {
           return x ? (x->pixel - f->truth.pixel).norm() : -1.0;
         };
-        sweep.push_back({{"scene", scene},
-                         {"surface", surf.name},
-                         {"distance_m", f->distance_m},
-                         {"focal_px", stage->truth->intrinsics(f->view.zoom_position).fx_px},
-                         {"radius_px", f->drawn.radius_px},
-                         {"peak", f->drawn.peak},
-                         {"speckle", speckle},
-                         {"light_centroid_error_px",
-                          f->light_centroid ? (*f->light_centroid - f->truth.pixel).norm() : -1.0},
-                         {"ours_error_px", err(d)},
-                         {"ours_uncertainty_px", d ? d->uncertainty_px : -1.0},
-                         {"paper_error_px", err(p)},
-                         {"ours_false", ours_false},
-                         {"paper_false", paper_false}});
+        sweep.push_back(
+            {{"scene", scene},
+             {"surface", surf.name},
+             {"distance_m", f->distance_m},
+             {"focal_px", stage->truth->intrinsics(f->view.zoom_position).fx_px},
+             {"radius_px", f->drawn.radius_px},
+             {"peak", f->drawn.peak},
+             {"speckle", speckle},
+             {"light_centroid_error_px",
+              f->light_centroid ? (*f->light_centroid - f->truth.pixel).norm() : -1.0},
+             {"ours_error_px", err(d)},
+             {"ours_uncertainty_px", d ? d->uncertainty_px : -1.0},
+             {"paper_error_px", err(p)},
+             {"ours_false", ours_false},
+             {"ours_px", d ? nlohmann::json{d->pixel.x(), d->pixel.y()} : nlohmann::json()},
+             {"true_px", {f->truth.pixel.x(), f->truth.pixel.y()}},
+             {"ours_false_px",
+              ours_false_det ? nlohmann::json{ours_false_det->pixel.x(), ours_false_det->pixel.y(),
+                                              ours_false_det->score, ours_false_det->area_px}
+                             : nlohmann::json()},
+             {"paper_false", paper_false}});
       }
     }
   }

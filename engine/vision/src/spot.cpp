@@ -318,9 +318,13 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
       for (int x = comp_rect.x; x < comp_rect.br().x; ++x) {
         if (!m[x] || sg[x] <= 0.0f) continue;
         const bool clipped_red = on_row[x][2] >= 250 && off_row[x][2] < 250;
+        // On a surface whose red is already clipped (a bright red poster) the laser cannot show
+        // in red at all; only its crosstalk into green and blue does. Such a pixel is judged by
+        // the brightening alone (the motion test below still rejects a moving edge).
+        const bool red_blind = off_row[x][2] >= 250 && d[x][0] > 0.0f && d[x][1] > 0.0f;
         const bool red_gain = d[x][2] - std::max(d[x][0], d[x][1]) > 2.5 * sigma_red;
         total += sg[x];
-        if (clipped_red || red_gain) laser_like += sg[x];
+        if (clipped_red || red_gain || red_blind) laser_like += sg[x];
       }
     }
     if (total <= 0.0 || laser_like < params.min_red_fraction * total) return std::nullopt;
