@@ -5,6 +5,8 @@
 #include "ldv/control/mission.h"
 
 #if __has_include("ldv/vision/spot.h")
+#include <opencv2/imgproc.hpp>
+
 #include "ldv/vision/spot.h"
 #define LDV_CONTROL_HAS_VISION 1
 #endif
@@ -78,6 +80,33 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
   if (!det) {
     // Calibration error can put the spot outside the band: look at the whole image once.
     det = vision::detect_spot_difference(on->image_bgr, off->image_bgr, {});
+  }
+  if (!det) {
+    // A far spot at a short zoom holds only a few tens of grey levels x pixels, near the
+    // noise: average four more laser off/on pairs (noise / 2) and look along the band again,
+    // with the absolute peak floor lowered in proportion (it guards against one-grey-level
+    // changes of single frames, which the average smooths the same way).
+    constexpr int kPairs = 4;
+    cv::Mat sum_on, sum_off;
+    on->image_bgr.convertTo(sum_on, CV_32FC3);
+    off->image_bgr.convertTo(sum_off, CV_32FC3);
+    for (int i = 0; i < kPairs; ++i) {
+      if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
+      if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+      auto off_i = devices_.camera->grab();
+      if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
+      auto on_i = devices_.camera->grab();
+      if (!off_i || !on_i) break;
+      cv::accumulate(on_i->image_bgr, sum_on);
+      cv::accumulate(off_i->image_bgr, sum_off);
+    }
+    const double n = kPairs + 1;
+    cv::Mat mean_on, mean_off;
+    sum_on.convertTo(mean_on, CV_8UC3, 1.0 / n);
+    sum_off.convertTo(mean_off, CV_8UC3, 1.0 / n);
+    vision::DifferenceSpotParams p;
+    p.min_peak /= std::sqrt(n);
+    det = vision::detect_spot_difference(mean_on, mean_off, region, p);
   }
   if (!det) return Status(StatusCode::device_error, "no laser spot found");
   return det->pixel;

@@ -96,6 +96,17 @@ void record(PointingOutcome& out, const Observation& o, double aim_range_m,
   if (o.tri) out.spot = o.tri;
 }
 
+// Ranges to refocus for when no spot was seen with the LDV focused at `tried_m`: halving from
+// the far end of the scene, skipping those within a factor 1.5 of the range already tried.
+std::vector<double> refocus_ranges(const PointingRequest& req, double tried_m) {
+  std::vector<double> out;
+  for (double r = req.far_m; r >= req.near_m; r *= 0.5) {
+    if (r < 1.5 * tried_m && r > tried_m / 1.5) continue;
+    out.push_back(r);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::optional<Eigen::Vector2d> predict_spot_px(const geom::RigExtrinsics& rig,
@@ -167,6 +178,29 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     if (!obs) return done(obs.status(), "observation failed");
     current = obs->ptu;
     record(out, *obs, range, req.destination_px);
+    if (!obs->spot || !obs->tri) {
+      // The beam may have landed far from the aimed range with the LDV focused for that range:
+      // a far spot (the lab's back wall at 172 m) defocused by a hundred steps spreads its
+      // light over tens of pixels and vanishes in the camera noise. Before moving, refocus for
+      // the scene's ranges, far to near, and look again at each (near spots are bright enough
+      // to be found at almost any focus, so few looks are needed).
+      for (const double r : refocus_ranges(req, target.norm())) {
+        if (stop.stop_requested()) break;
+        plant.expect_spot_at_range(r);
+        auto again = observe(plant, rig, cam, req, 0, stop);
+        if (!again) return done(again.status(), "observation failed");
+        if (again->spot && again->tri) {
+          obs = std::move(again);
+          out.history.back().spot_px = obs->spot;
+          out.history.back().distance_m = obs->tri->distance_m;
+          out.history.back().error_px = (*obs->spot - req.destination_px).norm();
+          out.spot_px = obs->spot;
+          out.final_error_px = out.history.back().error_px;
+          out.spot = obs->tri;
+          break;
+        }
+      }
+    }
     if (!obs->spot || !obs->tri) {
       // The beam landed where the camera cannot see it (occluded, off the image): try the other
       // half of the bracket.
