@@ -14,6 +14,10 @@
 #include "ldv/devices/clock.h"
 #include "ldv/sim/sim_devices.h"
 #include "ldv/sim/truth.h"
+#if __has_include("ldv/drivers/make_devices.h")
+#define LDV_WORKSTATION_HAS_DRIVERS 1
+#include "ldv/drivers/make_devices.h"
+#endif
 #endif
 
 namespace ldv::app {
@@ -25,8 +29,10 @@ namespace {
 class EngineThreadLink final : public ui::EngineLink {
  public:
   EngineThreadLink(std::shared_ptr<sim::World> world, DeviceSet devices,
-                   geom::RigCalibration calibration)
-      : world_(std::move(world)), engine_(std::move(devices), std::move(calibration)) {
+                   geom::RigCalibration calibration, std::shared_ptr<void> keep_alive = {})
+      : world_(std::move(world)),
+        keep_alive_(std::move(keep_alive)),
+        engine_(std::move(devices), std::move(calibration)) {
     engine_.start();
   }
   ~EngineThreadLink() override { engine_.stop(); }
@@ -35,12 +41,65 @@ class EngineThreadLink final : public ui::EngineLink {
 
  private:
   std::shared_ptr<sim::World> world_;  // keeps the simulated devices' world alive
-  control::Engine engine_;
+  std::shared_ptr<void> keep_alive_;   // drivers, emulators and the simulator behind them
+  control::Engine engine_;             // declared last: stops before the devices go
 };
+
+Result<geom::RigCalibration> calibration_for(const EngineOptions& options,
+                                             const std::shared_ptr<sim::World>& world) {
+  if (!options.calibration.empty()) return calib::load_calibration(options.calibration);
+  if (!world)
+    return Status(StatusCode::invalid_argument,
+                  "no simulated scene behind these devices: give --calibration FILE");
+  return sim::dev_calibration_from_scene(*world);
+}
+
+#ifdef LDV_WORKSTATION_HAS_DRIVERS
+// The devices a configuration file names (emulated: the real drivers and the emulators backed by
+// the simulated scene), the engine on them.
+std::string start_configured_engine(const EngineOptions& options, EngineHandle& h) {
+  auto config = drivers::load_device_config(options.devices_config);
+  if (!config) return config.status().to_string();
+  if (options.scene_given || config->scene.empty()) config->scene = options.scene;
+  config->fast_clock = !options.real_time;
+  std::shared_ptr<sim::World> world;
+  drivers::FactoryHooks hooks;
+  hooks.make_sim = [&world](const drivers::DeviceConfig& c,
+                            std::shared_ptr<Clock> clock) -> Result<DeviceSet> {
+    try {
+      return sim::make_sim_devices_from_scene(sim::scene_path(c.scene), clock, c.seed, &world);
+    } catch (const std::exception& e) {
+      return Status(StatusCode::invalid_argument, c.source + ": scene: " + e.what());
+    }
+  };
+  auto rig = drivers::make_device_rig(*config, hooks);
+  if (!rig) return rig.status().to_string();
+  auto calibration = calibration_for(options, world);
+  if (!calibration) return calibration.status().to_string();
+  std::shared_ptr<drivers::DeviceRig> r = *rig;
+  auto endpoint = [](const auto& driver) {
+    return driver ? driver->transport_description() : std::string("sim");
+  };
+  h.description = "engine on " + options.devices_config + " (PTU " + endpoint(r->ptu_driver) +
+                  ", camera " + endpoint(r->camera_driver) + ", LDV " + endpoint(r->ldv_driver) +
+                  (world ? "; world " + config->scene : std::string()) +
+                  "; calibration: " + calibration->source + ")";
+  h.link = std::make_unique<EngineThreadLink>(world, r->devices, std::move(*calibration), r);
+  return {};
+}
+#endif
 
 std::string start_real_engine(const EngineOptions& options, EngineHandle& h) {
   if (!options.devices_config.empty()) {
-    return "--devices is not wired into the workstation yet; use ldv-engine devices probe";
+#ifdef LDV_WORKSTATION_HAS_DRIVERS
+    try {
+      return start_configured_engine(options, h);
+    } catch (const std::exception& e) {
+      return std::string("cannot start the engine on ") + options.devices_config + ": " + e.what();
+    }
+#else
+    return "--devices needs ldv_drivers, which this build does not have";
+#endif
   }
   try {
     std::shared_ptr<sim::World> world;
@@ -48,14 +107,9 @@ std::string start_real_engine(const EngineOptions& options, EngineHandle& h) {
     DeviceSet devices = sim::make_sim_devices_from_scene(options.scene, clock, 1, &world);
     if (!devices.complete() || !world)
       return "simulated devices for '" + options.scene + "' are incomplete";
-    geom::RigCalibration calibration;
-    if (!options.calibration.empty()) {
-      auto loaded = calib::load_calibration(options.calibration);
-      if (!loaded) return loaded.status().to_string();
-      calibration = *loaded;
-    } else {
-      calibration = sim::dev_calibration_from_scene(*world);
-    }
+    auto loaded = calibration_for(options, world);
+    if (!loaded) return loaded.status().to_string();
+    geom::RigCalibration calibration = std::move(*loaded);
     h.description = "engine on " + options.scene + " (calibration: " + calibration.source + ")";
     h.link = std::make_unique<EngineThreadLink>(world, std::move(devices), std::move(calibration));
     return {};

@@ -11,10 +11,14 @@ namespace ldv::app {
 
 struct EngineOptions {
   std::string scene = "assets/scenes/corridor.json";
-  std::string devices_config;  // empty: simulated devices
-  std::string calibration;     // empty: the scene's own calibration
-  bool demo = false;           // use the demo link instead of the engine
-  bool lockstep = false;       // demo only: one engine tick per UI frame (scripted tests)
+  // Device configuration file (JSON, docs/devices.md; e.g. assets/devices/emulated.json: the real
+  // drivers talking to emulators backed by the simulated scene). Empty: simulated devices. Its
+  // clock setting is replaced by real_time below (the UI runs in real time).
+  std::string devices_config;
+  bool scene_given = false;  // --scene given: it overrides the device file's scene
+  std::string calibration;   // empty: the scene's own calibration
+  bool demo = false;         // use the demo link instead of the engine
+  bool lockstep = false;     // demo only: one engine tick per UI frame (scripted tests)
   bool real_time = true;
 };
 

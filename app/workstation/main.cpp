@@ -188,8 +188,11 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"ldv-workstation: operator GUI for vision-aided laser Doppler vibrometry"};
-  app.add_option("--scene", o.engine.scene, "Simulated scene file");
-  app.add_option("--devices", o.engine.devices_config, "Device configuration (real or emulated)");
+  auto* scene_opt = app.add_option("--scene", o.engine.scene, "Simulated scene file");
+  app.add_option("--devices", o.engine.devices_config,
+                 "Device configuration file (JSON, e.g. assets/devices/emulated.json: real "
+                 "drivers and emulators on the simulated scene; docs/devices.md)")
+      ->check(CLI::ExistingFile);
   app.add_option("--calibration", o.engine.calibration, "Rig calibration file");
   app.add_flag("--demo", o.engine.demo, "Use the demo link (fabricated snapshots), no engine");
   app.add_flag("--lockstep", o.engine.lockstep, "Demo link: one tick per UI frame (deterministic)");
@@ -204,6 +207,7 @@ int main(int argc, char** argv) {
   app.add_option("--width", o.width, "Window width")->check(CLI::PositiveNumber);
   app.add_option("--height", o.height, "Window height")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
+  o.engine.scene_given = scene_opt->count() > 0;
   try {
     return run(o);
   } catch (const std::exception& e) {
