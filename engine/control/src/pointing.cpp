@@ -107,6 +107,60 @@ std::vector<double> refocus_ranges(const PointingRequest& req, double tried_m) {
   return out;
 }
 
+// Last stage on a slanted or grazing wall, where one PTU count moves the spot by pixels and the
+// fronto-parallel model picks the wrong neighbour: the spots measured near the destination fit
+// an affine map from PTU counts to pixels (exact for a plane over a few counts), and the count
+// pair it predicts closest to the destination, not tried yet, is the next command. Needs three
+// non-collinear spots within 12 px; empty otherwise.
+std::optional<PanTilt> local_count_search(
+    const std::vector<std::pair<PanTilt, Eigen::Vector2d>>& seen, const Eigen::Vector2d& dest,
+    PanTilt res, double tol_px) {
+  if (!(res.pan_rad > 0) || !(res.tilt_rad > 0)) return std::nullopt;
+  std::vector<const std::pair<PanTilt, Eigen::Vector2d>*> near;
+  for (const auto& o : seen)
+    if ((o.second - dest).norm() < 12.0) near.push_back(&o);
+  if (near.size() < 3) return std::nullopt;
+  // Least squares: spot = A [pan_count, tilt_count] + b, counts relative to the last spot's.
+  const PanTilt ref = near.back()->first;
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(near.size()), 3);
+  Eigen::MatrixXd y(static_cast<Eigen::Index>(near.size()), 2);
+  for (std::size_t i = 0; i < near.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    m(r, 0) = std::round((near[i]->first.pan_rad - ref.pan_rad) / res.pan_rad);
+    m(r, 1) = std::round((near[i]->first.tilt_rad - ref.tilt_rad) / res.tilt_rad);
+    m(r, 2) = 1.0;
+    y.row(r) = near[i]->second.transpose();
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const auto sv = svd.singularValues();
+  if (sv(2) < 0.3 * std::max(1.0, sv(0) / 10.0)) return std::nullopt;  // collinear or repeated
+  const Eigen::MatrixXd coef = svd.solve(y);                           // 3 x 2
+  const Eigen::Matrix2d a = coef.topRows(2).transpose();
+  const Eigen::Vector2d b = coef.row(2).transpose();
+  if (std::abs(a.determinant()) < 1e-6) return std::nullopt;
+  const Eigen::Vector2d ideal = a.inverse() * (dest - b);
+  if (ideal.norm() > 8.0) return std::nullopt;  // extrapolating too far: let the model aim
+  std::optional<PanTilt> best;
+  double best_e = 1e18;
+  for (int dp = -2; dp <= 2; ++dp) {
+    for (int dt = -2; dt <= 2; ++dt) {
+      const Eigen::Vector2d c(std::round(ideal.x()) + dp, std::round(ideal.y()) + dt);
+      bool tried = false;
+      for (std::size_t i = 0; i < near.size() && !tried; ++i)
+        tried = std::abs(m(static_cast<Eigen::Index>(i), 0) - c.x()) < 0.5 &&
+                std::abs(m(static_cast<Eigen::Index>(i), 1) - c.y()) < 0.5;
+      if (tried) continue;
+      const double e = (a * c + b - dest).norm();
+      if (e < best_e) {
+        best_e = e;
+        best = PanTilt{ref.pan_rad + c.x() * res.pan_rad, ref.tilt_rad + c.y() * res.tilt_rad};
+      }
+    }
+  }
+  if (!best || best_e > 2.0 * tol_px) return std::nullopt;
+  return best;
+}
+
 }  // namespace
 
 std::optional<Eigen::Vector2d> predict_spot_px(const geom::RigExtrinsics& rig,
@@ -149,6 +203,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   auto hint = plant.ptu_position();
   PanTilt current = hint ? *hint : PanTilt{};
   int lost = 0;
+  std::vector<std::pair<PanTilt, Eigen::Vector2d>> seen;  // (PTU, spot) of every observation
   struct ErrorSample {
     double inv_range;  // 1 / aimed range
     double along_px;   // signed spot error along the epipolar line (+: beyond the aim point)
@@ -170,7 +225,10 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       return done({StatusCode::out_of_range, "no PTU angles send the beam to that pixel"},
                   "inverse pointing failed");
     const double z = (target - aim_ray.origin).dot(axis);
-    const PanTilt cmd = best_quantised(rig, cam, inv->ptu, plant.ptu_resolution(), z, aim_px);
+    PanTilt cmd = best_quantised(rig, cam, inv->ptu, plant.ptu_resolution(), z, aim_px);
+    if (const auto local =
+            local_count_search(seen, req.destination_px, plant.ptu_resolution(), opt.tolerance_px))
+      cmd = *local;
     plant.expect_spot_at_range(target.norm());
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
     out.iterations = it;
@@ -209,6 +267,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       range = inverse_middle(lo, hi) == range ? inverse_middle(lo, range) : inverse_middle(lo, hi);
       continue;
     }
+    seen.emplace_back(obs->ptu, *obs->spot);
     const Eigen::Vector2d err = *obs->spot - req.destination_px;
     if (err.norm() <= opt.tolerance_px) {
       out.converged = true;
