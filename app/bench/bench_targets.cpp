@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -14,6 +15,9 @@
 #include "cli/registry.h"
 
 #if __has_include("ldv/vision/targets.h") && __has_include("ldv/sim/render.h")
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "ldv/geometry/pointing.h"
 #include "ldv/sim/render.h"
 #include "ldv/sim/scene.h"
@@ -33,7 +37,10 @@ struct Options {
   int min_truth_pixels = 300;  // smaller (or mostly hidden) people are neither hits nor misses
   int zoom = 0;
   std::uint64_t seed = 7;
+  double start_s = 0.0;  // time of the walk at the first frame
   bool hog = false;
+  std::string dump_dir;  // if set: every frame with truth (green) and track (magenta) boxes
+  bool list_errors = false;
 };
 
 #ifdef LDV_BENCH_TARGETS_AVAILABLE
@@ -44,8 +51,10 @@ struct Score {
   double recall() const { return tp + fn > 0 ? static_cast<double>(tp) / (tp + fn) : 0.0; }
 };
 
-void score_frame(const std::vector<ldv::sim::PersonBox>& truth,
-                 const std::vector<ldv::vision::Track>& tracks, int min_pixels, Score* s) {
+// Scores one frame; returns the number of errors (false positives + misses) in it.
+int score_frame(const std::vector<ldv::sim::PersonBox>& truth,
+                const std::vector<ldv::vision::Track>& tracks, int min_pixels, Score* s) {
+  const int errors_before = s->fp + s->fn;
   std::vector<bool> used(tracks.size(), false);
   // Greedy best-IoU matching of every true box (visible or not) so that a detection of a small
   // or hidden person is neither a false positive nor a hit.
@@ -79,6 +88,7 @@ void score_frame(const std::vector<ldv::sim::PersonBox>& truth,
     if (!truth_used[t] && truth[t].pixels >= min_pixels && !truth[t].box.empty()) ++s->fn;
   for (std::size_t d = 0; d < tracks.size(); ++d)
     if (!used[d]) ++s->fp;  // every reported track counts: the walk has only people
+  return s->fp + s->fn - errors_before;
 }
 
 int run(const Options& o, const ldv::cli::Context& ctx) {
@@ -102,13 +112,18 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
       view.tilt_rad = pt->tilt_rad;
     }
   }
-  auto run_detector = [&](vision::TargetParams params, double* ms_per_frame) {
+  auto box_json = [](const cv::Rect& b) { return nlohmann::json{b.x, b.y, b.width, b.height}; };
+  nlohmann::json error_frames = nlohmann::json::array();
+  auto run_detector = [&](vision::TargetParams params, const std::string& label,
+                          double* ms_per_frame) {
     vision::TargetDetector det(params);
     Score s;
     const int frames = static_cast<int>(o.seconds * o.fps);
     double total_ms = 0.0;
+    const bool dump = !o.dump_dir.empty() && label == "ours";
+    if (dump) std::filesystem::create_directories(o.dump_dir);
     for (int k = 0; k < frames; ++k) {
-      view.time_s = k / o.fps;
+      view.time_s = o.start_s + k / o.fps;
       sim::RenderOptions ro;
       ro.frame_index = static_cast<std::uint64_t>(k);
       const cv::Mat frame = renderer.render(view, ro);
@@ -116,8 +131,23 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
       const auto tracks = det.update(frame);
       total_ms +=
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      if (view.time_s < o.warmup_s) continue;
-      score_frame(truth.person_boxes(view), tracks, o.min_truth_pixels, &s);
+      const auto boxes = truth.person_boxes(view);
+      if (dump) {
+        cv::Mat out = frame.clone();
+        for (const auto& b : boxes) cv::rectangle(out, b.box, cv::Scalar(0, 255, 0), 1);
+        for (const auto& t : tracks) cv::rectangle(out, t.box, cv::Scalar(255, 0, 255), 1);
+        char name[64];
+        std::snprintf(name, sizeof name, "/frame_%04d.png", k);
+        cv::imwrite(o.dump_dir + name, out);
+      }
+      if (k / o.fps < o.warmup_s) continue;
+      const int errors = score_frame(boxes, tracks, o.min_truth_pixels, &s);
+      if (errors > 0 && o.list_errors && label == "ours") {
+        nlohmann::json row{{"frame", k}, {"time_s", view.time_s}, {"errors", errors}};
+        for (const auto& b : boxes) row["truth"].push_back(box_json(b.box));
+        for (const auto& t : tracks) row["tracks"].push_back(box_json(t.box));
+        error_frames.push_back(row);
+      }
     }
     *ms_per_frame = frames > 0 ? total_ms / frames : 0.0;
     return s;
@@ -125,10 +155,11 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   vision::TargetParams ours;
   ours.use_hog = o.hog;
   double ours_ms = 0.0, mog_ms = 0.0;
-  const Score s = run_detector(ours, &ours_ms);
+  const Score s = run_detector(ours, "ours", &ours_ms);
   vision::TargetParams mog = ours;
   mog.background = vision::BackgroundKind::mog2;
-  const Score m = run_detector(mog, &mog_ms);
+  mog.use_appearance = false;  // the baseline is motion only (OpenCV's MOG2 model)
+  const Score m = run_detector(mog, "mog2", &mog_ms);
 
   cli::BenchReport r;
   r.bench = "targets";
@@ -144,6 +175,8 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   r.details["counts"] = {{"tp", s.tp}, {"fp", s.fp}, {"fn", s.fn}, {"ignored_small", s.ignored}};
   r.details["mog2_counts"] = {{"tp", m.tp}, {"fp", m.fp}, {"fn", m.fn}};
   r.details["setup"] = {{"scene", o.scene},
+                        {"seed", o.seed},
+                        {"start_s", o.start_s},
                         {"seconds", o.seconds},
                         {"fps", o.fps},
                         {"warmup_s", o.warmup_s},
@@ -152,6 +185,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
                         {"camera_tilt_rad", view.tilt_rad},
                         {"zoom", o.zoom},
                         {"hog", o.hog}};
+  if (o.list_errors) r.details["error_frames"] = error_frames;
   std::ostringstream text;
   text << "Moving-target detection on '" << o.scene << "', still camera, " << o.seconds << " s at "
        << o.fps << " fps (scored after " << o.warmup_s << " s), IoU 0.5 against true boxes\n"
@@ -189,7 +223,11 @@ LDV_REGISTER_COMMAND(
                      "Smaller true people are not scored");
       sub.add_option("--zoom", o->zoom, "Camera zoom position");
       sub.add_option("--seed", o->seed, "World seed");
+      sub.add_option("--start-s", o->start_s, "Walk time at the first frame")
+          ->check(CLI::NonNegativeNumber);
       sub.add_flag("--hog", o->hog, "Also run the HOG people detector");
+      sub.add_option("--dump-dir", o->dump_dir, "Write every frame with truth and track boxes");
+      sub.add_flag("--list-errors", o->list_errors, "List the frames with errors (JSON details)");
       return [o](const ldv::cli::Context& ctx) -> int { return run_or_explain(*o, ctx); };
     });
 

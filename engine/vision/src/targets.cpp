@@ -112,6 +112,12 @@ cv::Mat TargetDetector::selective_foreground(const cv::Mat& frame_bgr) {
   }
   cv::Mat updated;
   cv::addWeighted(background_, 1.0 - rate, frame_f, rate, 0.0, updated);
+  if (frames_ >= params_.warmup_frames && cv::countNonZero(fg) > 0) {
+    cv::Mat fg_rate;
+    cv::addWeighted(background_, 1.0 - params_.bg_rate_foreground, frame_f,
+                    params_.bg_rate_foreground, 0.0, fg_rate);
+    fg_rate.copyTo(updated, fg);
+  }
   if (cv::countNonZero(protect) > 0) {
     cv::Mat slow;
     cv::addWeighted(background_, 1.0 - params_.bg_rate_tracked, frame_f, params_.bg_rate_tracked,
@@ -171,10 +177,40 @@ void TargetDetector::reset() {
     hog_ = std::make_unique<cv::HOGDescriptor>();
     hog_->setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
   }
+  if (params_.use_appearance && !people_) {
+    people_ = std::make_unique<cv::HOGDescriptor>(cv::Size(48, 96), cv::Size(16, 16),
+                                                  cv::Size(8, 8), cv::Size(8, 8), 9);
+    people_->setSVMDetector(cv::HOGDescriptor::getDaimlerPeopleDetector());
+  }
   tracks_.clear();
   detections_.clear();
   foreground_.release();
   frames_ = 0;
+}
+
+std::vector<cv::Rect> TargetDetector::appearance_people(const cv::Mat& frame_bgr) const {
+  cv::Mat up;
+  const double s = std::max(1.0, params_.appearance_upscale);
+  if (s > 1.0)
+    cv::resize(frame_bgr, up, cv::Size(), s, s, cv::INTER_LINEAR);
+  else
+    up = frame_bgr;
+  std::vector<cv::Rect> found;
+  std::vector<double> weights;
+  people_->detectMultiScale(up, found, weights, 0.0, cv::Size(8, 8), cv::Size(0, 0), 1.05, 2.0);
+  std::vector<cv::Rect> out;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (i >= weights.size() || weights[i] < params_.appearance_threshold) continue;
+    // The Daimler training windows hold the person in their middle 3/4 of the height (12 px of
+    // margin above and below in 96); pedestrians are about 0.37 times as wide as tall.
+    const double wx = found[i].x / s, wy = found[i].y / s;
+    const double ww = found[i].width / s, wh = found[i].height / s;
+    const double h = 0.74 * wh, w = 0.37 * h;
+    out.emplace_back(static_cast<int>(std::lround(wx + 0.5 * ww - 0.5 * w)),
+                     static_cast<int>(std::lround(wy + 0.125 * wh)),
+                     static_cast<int>(std::lround(w)), static_cast<int>(std::lround(h)));
+  }
+  return out;
 }
 
 std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
@@ -195,6 +231,20 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
       if (!detections_.empty()) drop_ghosts(frame_bgr);
     }
     detections_ = foreground_blobs(foreground_, params_.min_area_px, params_.merge_gap_px);
+  }
+  // Appearance detections for people nobody has seen move (none overlapping a motion blob).
+  std::vector<bool> from_appearance(detections_.size(), false);
+  const bool moving_confirmed = std::any_of(
+      tracks_.begin(), tracks_.end(), [&](const Track& t) { return t.confirmed && !t.appearance; });
+  if (people_ && frames_ > params_.warmup_frames && !moving_confirmed &&
+      frames_ % std::max(1, params_.appearance_every) == 0) {
+    for (const cv::Rect& b : appearance_people(frame_bgr)) {
+      const bool near_motion = std::any_of(detections_.begin(), detections_.end(),
+                                           [&](const cv::Rect& d) { return !(d & b).empty(); });
+      if (near_motion) continue;
+      detections_.push_back(b);
+      from_appearance.push_back(true);
+    }
   }
 
   // Greedy association: best IoU pairs first, against each track's predicted box.
@@ -235,6 +285,9 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     t.max_displacement_px = std::max(t.max_displacement_px, cv::norm(new_c - t.birth_centre));
     ++t.hits;
     t.missed_frames = 0;
+    // A person first found by their look who now moves is tracked by motion from here on.
+    if (!from_appearance[p.d] && t.max_displacement_px >= params_.confirm_motion_px)
+      t.appearance = false;
   }
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     if (track_used[i]) continue;
@@ -249,6 +302,7 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     t.box = detections_[d];
     t.birth_centre = cv::Point2d(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
     t.hits = 1;
+    t.appearance = from_appearance[d];
     tracks_.push_back(t);
   }
 
@@ -260,7 +314,10 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     t.kind = aspect >= params_.person_min_aspect ? TargetKind::person
              : aspect > 0.0 && aspect < 0.9      ? TargetKind::vehicle
                                                  : TargetKind::other;
-    if (t.hits >= params_.confirm_hits && t.max_displacement_px >= params_.confirm_motion_px)
+    // Motion tracks must also have moved (ghosts never move); appearance tracks are people by
+    // their look, standing still included.
+    if (t.hits >= params_.confirm_hits &&
+        (t.appearance || t.max_displacement_px >= params_.confirm_motion_px))
       t.confirmed = true;
     if (hog_ && t.kind == TargetKind::person && !t.hog_confirmed && t.missed_frames == 0) {
       // HOG wants at least its 64x128 window: look at the box with a margin, upscaled if small.

@@ -30,6 +30,7 @@ struct Track {
   bool hog_confirmed = false;
   cv::Point2d birth_centre{0.0, 0.0};
   double max_displacement_px = 0.0;  // farthest the centre has been from where it was born
+  bool appearance = false;  // born from the appearance (people detector) cue, not from motion
 };
 
 // Background model. selective (default): a running mean that is NOT updated inside confirmed
@@ -60,6 +61,19 @@ struct TargetParams {
   int max_missed = 8;              // frames a track survives without detections
   double box_smoothing = 0.5;      // weight of the new detection in the box update
   bool use_hog = false;            // run cv::HOGDescriptor's people detector on person blobs
+  // Selective model: foreground pixels outside confirmed tracks learn at this slower rate, so a
+  // person is not partly learnt into the background before their track is confirmed (the
+  // learnt tint stayed behind as a faint ghost inside the track and shifted its box).
+  double bg_rate_foreground = 0.005;
+  // Appearance cue for people who have not moved yet (a motion detector cannot see someone who
+  // stood still since the background was learnt): OpenCV's Daimler HOG people detector (48x96
+  // window) over the whole frame, upscaled so that people of ~65 px fill the window, every
+  // appearance_every-th frame while no moving track is confirmed. Its boxes become tracks that
+  // are confirmed by repeated detections instead of by motion.
+  bool use_appearance = true;
+  double appearance_upscale = 1.5;
+  double appearance_threshold = 1.2;  // SVM margin of a people-detector window
+  int appearance_every = 3;
 };
 
 class TargetDetector {
@@ -85,6 +99,8 @@ class TargetDetector {
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
   cv::Mat background_;  // selective model, CV_32FC3
   std::unique_ptr<cv::HOGDescriptor> hog_;
+  std::unique_ptr<cv::HOGDescriptor> people_;  // appearance cue (Daimler)
+  std::vector<cv::Rect> appearance_people(const cv::Mat& frame_bgr) const;
   std::vector<Track> tracks_;
   std::vector<cv::Rect> detections_;
   cv::Mat foreground_;
