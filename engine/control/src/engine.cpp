@@ -215,6 +215,20 @@ void Engine::publish(bool grab_frame) {
   state_.tick = tick_;
   if (devices_.clock) state_.device_time_s = devices_.clock->now_s();
   DeviceStates& d = state_.devices;
+  // Polling the device states is seven device calls (about 0.1 s of serial round trips in
+  // device time, real time on a real-time clock). The mission publishes on every frame and
+  // phase; polling each time made it slower and held the snapshot rate near 1-5 per second, so
+  // while it runs (grab_frame false) the states are re-read at most every kMissionPollS of device
+  // time and the snapshot carries the last ones in between. Only the engine thread publishes, so
+  // the last poll time is kept per thread.
+  constexpr double kMissionPollS = 0.25;
+  thread_local double last_poll_s = -1e300;
+  const double now_s = state_.device_time_s;
+  if (!grab_frame && now_s - last_poll_s < kMissionPollS && now_s >= last_poll_s) {
+    snapshot_.store(std::make_shared<const Snapshot>(state_));
+    return;
+  }
+  last_poll_s = now_s;
   if (devices_.camera) {
     if (grab_frame) {
       if (auto f = devices_.camera->grab(); f) {
@@ -340,6 +354,7 @@ void Engine::do_mission(std::stop_token stop) {
   };
   hooks.on_frame = [&](const cv::Mat& frame) {
     state_.frame_bgr = frame;
+    ++state_.frame_sequence;  // a new frame: the UI uploads its texture on a sequence change
     publish(false);
   };
   hooks.on_log = [&](const std::string& level, const std::string& text) { log(level, text); };
