@@ -162,6 +162,11 @@ void Engine::push(Command command) {
   queue_cv_.notify_one();
 }
 
+namespace {
+constexpr double kPollS = 0.25;
+thread_local double t_last_poll_s = -1e300;  // device time of the engine thread's last poll
+}  // namespace
+
 void Engine::run(std::stop_token stop) {
   while (!stop.stop_requested()) {
     std::optional<Command> cmd;
@@ -186,6 +191,7 @@ void Engine::run(std::stop_token stop) {
         action = action_stop_.get_token();
       }
       execute(*cmd, action);
+      t_last_poll_s = -1e300;  // show the command's effect in the next snapshot
     }
     publish(true);
   }
@@ -211,24 +217,24 @@ CameraPose Engine::camera_pose() {
 }
 
 void Engine::publish(bool grab_frame) {
+  const bool force_poll = t_last_poll_s == -1e300;
   ++tick_;
   state_.tick = tick_;
   if (devices_.clock) state_.device_time_s = devices_.clock->now_s();
   DeviceStates& d = state_.devices;
   // Polling the device states is seven device calls (about 0.1 s of serial round trips in
-  // device time, real time on a real-time clock). The mission publishes on every frame and
-  // phase; polling each time made it slower and held the snapshot rate near 1-5 per second, so
-  // while it runs (grab_frame false) the states are re-read at most every kMissionPollS of device
-  // time and the snapshot carries the last ones in between. Only the engine thread publishes, so
-  // the last poll time is kept per thread.
-  constexpr double kMissionPollS = 0.25;
-  thread_local double last_poll_s = -1e300;
+  // device time, real time on a real-time clock). Polling on every publish held the snapshot
+  // rate near 1-5 per second and slowed the mission (which publishes on every frame and phase),
+  // so the states are re-read at most every kPollS of device time, and right after a command;
+  // snapshots in between carry the last ones. Only the engine thread publishes, so the last poll
+  // time is kept per thread.
   const double now_s = state_.device_time_s;
-  if (!grab_frame && now_s - last_poll_s < kMissionPollS && now_s >= last_poll_s) {
+  const bool poll = force_poll || !(now_s - t_last_poll_s < kPollS && now_s >= t_last_poll_s);
+  if (poll) t_last_poll_s = now_s;
+  if (!poll && !grab_frame) {
     snapshot_.store(std::make_shared<const Snapshot>(state_));
     return;
   }
-  last_poll_s = now_s;
   if (devices_.camera) {
     if (grab_frame) {
       if (auto f = devices_.camera->grab(); f) {
@@ -239,13 +245,15 @@ void Engine::publish(bool grab_frame) {
         d.camera_status = f.status().to_string();
       }
     }
-    if (auto p = devices_.camera->position(); p) {
-      d.ptz_pan_rad = p->pan_rad;
-      d.ptz_tilt_rad = p->tilt_rad;
-      d.ptz_zoom_position = p->zoom_position;
+    if (poll) {
+      if (auto p = devices_.camera->position(); p) {
+        d.ptz_pan_rad = p->pan_rad;
+        d.ptz_tilt_rad = p->tilt_rad;
+        d.ptz_zoom_position = p->zoom_position;
+      }
     }
   }
-  if (devices_.ptu) {
+  if (poll && devices_.ptu) {
     if (auto p = devices_.ptu->position(); p) {
       d.ptu_pan_rad = p->pan_rad;
       d.ptu_tilt_rad = p->tilt_rad;
@@ -260,7 +268,7 @@ void Engine::publish(bool grab_frame) {
       d.ptu_tilt_max_rad = l->tilt_max_rad;
     }
   }
-  if (devices_.ldv) {
+  if (poll && devices_.ldv) {
     if (auto s = devices_.ldv->focus_step(); s) d.focus_step = *s;
     if (auto l = devices_.ldv->signal_level(); l) {
       d.signal_level = *l;
