@@ -246,4 +246,19 @@ Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterloc
   return *laser ? ldv.set_laser(true) : Status{};
 }
 
+Status enforce_laser(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock) {
+  auto at = ptu.position();
+  Status crossing;
+  if (!at) {
+    // Where the beam is is unknown: nothing can be proven safe, so the laser goes off.
+    crossing = {StatusCode::out_of_range,
+                "interlock: PTU position unknown (" + at.status().to_string() + ")"};
+  } else {
+    crossing = interlock.check_pose(*at);
+    if (crossing.ok()) return {};
+  }
+  if (Status s = ldv.set_laser(false); !s.ok()) return s;
+  return crossing;
+}
+
 }  // namespace ldv::control

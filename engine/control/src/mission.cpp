@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ldv/control/device_guard.h"
 #include "ldv/control/focus.h"
 #include "ldv/control/interlock.h"
 #include "ldv/geometry/triangulation.h"
@@ -47,7 +48,9 @@ class Mission {
         h_(h),
         stop_(stop),
         interlock_(calib.extrinsics),
-        plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus) {}
+        plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus) {
+    for (const KeepOutZone& z : o.no_go_zones) interlock_.add_no_go(z);
+  }
 
   MissionReport run() {
     rep_.start_s = now();
@@ -161,6 +164,38 @@ class Mission {
     z.near_m = 1.4 * range_per_m / 1.15;
     z.label = "person";
     interlock_.set_persons({z});
+  }
+
+  // The laser comes on only where the beam is clear of every zone; otherwise it stays off and the
+  // first (blanked) PTU move of the pointing and its spot search bring it on at a safe pose.
+  void laser_on_if_clear() {
+    auto at = d_.ptu->position();
+    if (at && interlock_.check_pose(*at).ok()) {
+      (void)d_.ldv->set_laser(true);
+      return;
+    }
+    log("info", "laser stays off: the resting beam crosses a keep-out zone");
+  }
+
+  // While listening the beam stands still and people move: every confirmed track is a keep-out
+  // zone besides the followed person, and a zone reaching the beam switches the laser off until
+  // the beam is clear again (issue #10, ldv-bench safety).
+  void guard_walkers(const std::vector<vision::Track>& tracks, const CameraPose& cam,
+                     const vision::Track* followed) {
+    std::vector<KeepOutZone> zones = interlock_.person_zones();
+    for (const auto& t : tracks)
+      if (t.confirmed && &t != followed) {
+        guard_person({t.box, cam});
+        zones.push_back(interlock_.person_zones().front());
+      }
+    interlock_.set_persons(zones);
+    const Status s = enforce_laser(*d_.ptu, *d_.ldv, interlock_);
+    if (!s.ok() && !laser_blocked_) log("warn", "laser off: " + s.to_string());
+    if (s.ok() && laser_blocked_) {
+      log("info", "beam clear again: laser on");
+      (void)d_.ldv->set_laser(true);
+    }
+    laser_blocked_ = !s.ok();
   }
 
   PointingOutcome point(const Eigen::Vector2d& dest, const CameraPose& cam,
@@ -284,7 +319,7 @@ class Mission {
     double t = now();
     (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
     auto frame = grab();
-    (void)d_.ldv->set_laser(true);
+    laser_on_if_clear();
     if (!frame) return frame.status();
     const vision::Segmentation seg = vision::segment_fast(*frame);
     vision::SurfaceParams sp;
@@ -349,7 +384,9 @@ class Mission {
     if (!d_.camera || !d_.ptu || !d_.ldv || !d_.clock)
       return {StatusCode::disconnected, "the mission needs a camera, a PTU and an LDV"};
     if (calib_.intrinsics.empty()) return {StatusCode::invalid_argument, "no camera intrinsics"};
-    (void)d_.ldv->set_laser(true);
+    // No beam before a person is guarded: while detecting, the interlock has no zone to keep it
+    // out of (ldv-bench safety found people walking through the resting beam).
+    (void)d_.ldv->set_laser(false);
     // While waiting for a person the focus parks at the middle of the scene's range (geometric
     // mean of near and far), so the first candidate's pre-focus is a short move, not a sweep
     // across the motor's travel. Best effort: a refused step only costs that move later.
@@ -424,6 +461,7 @@ class Mission {
       if (!person) continue;
       PersonView now_view{person->box, view.camera};
       guard_person(now_view);
+      guard_walkers(tracks, view.camera, person);
       const Eigen::Vector2d c{person->box.x + 0.5 * person->box.width,
                               person->box.y + 0.5 * person->box.height};
       const double limit = o_.reselect_person_heights * std::max(8, person->box.height);
@@ -450,15 +488,51 @@ class Mission {
   std::unique_ptr<Focuser> focuser_;
   std::optional<double> last_range_;
   int zoom_ = 0;
+  bool laser_blocked_ = false;  // the laser is off because a person reached the beam
   MissionReport rep_;
 };
 
 }  // namespace
 
+// Device faults (issue #10): every device call goes through the guard (reported, retried when
+// safe, recovered), and a mission stopped because a device did not come back within the retries
+// starts again from detection after a pause, until its time is up.
 MissionReport run_mission(const DeviceSet& devices, const geom::RigCalibration& calibration,
                           const MissionOptions& options, const MissionHooks& hooks,
                           std::stop_token stop) {
-  return Mission(devices, calibration, options, hooks, stop).run();
+  auto stats = std::make_shared<DeviceGuardStats>();
+  const DeviceSet guarded = guard_devices(
+      devices, {},
+      [&](const std::string& device, const std::string& text) {
+        if (hooks.on_log) hooks.on_log("warn", device + ": " + text);
+      },
+      stats);
+  long gave_up = stats->gave_up;
+  MissionReport total = Mission(guarded, calibration, options, hooks, stop).run();
+  const double deadline = total.start_s + options.duration_s, pause_s = 1.0;
+  while (devices.clock && !stop.stop_requested() && is_transient(total.status) &&
+         stats->gave_up > gave_up && devices.clock->now_s() + pause_s < deadline) {
+    if (hooks.on_log)
+      hooks.on_log("warn", "mission stopped by a device fault (" + total.status.to_string() +
+                               "); starting again in 1 s");
+    devices.clock->sleep_for(pause_s, stop);
+    gave_up = stats->gave_up;
+    MissionOptions rest = options;
+    rest.duration_s = deadline - devices.clock->now_s();
+    MissionReport more = Mission(guarded, calibration, rest, hooks, stop).run();
+    ++total.restarts;
+    total.status = more.status;
+    total.end_s = more.end_s;
+    if (total.first_detection_s < 0) total.first_detection_s = more.first_detection_s;
+    total.selections.insert(total.selections.end(), more.selections.begin(), more.selections.end());
+    total.steps.insert(total.steps.end(), more.steps.begin(), more.steps.end());
+    total.refused_moves += more.refused_moves;
+  }
+  total.device_failures = stats->failures;
+  total.device_retries = stats->retries;
+  total.device_recovered = stats->recovered;
+  total.device_gave_up = stats->gave_up;
+  return total;
 }
 
 #else

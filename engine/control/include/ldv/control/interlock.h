@@ -95,4 +95,10 @@ Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterloc
                          geom::PanTilt target, double speed_rad_s, std::stop_token stop = {},
                          const WhileMoving& while_moving = {}, PtuSpeeds* speeds = nullptr);
 
+// For a beam standing still while the zones change (a person walks into it): when the laser is on
+// and the beam where the PTU is now crosses a zone, the laser goes off at once. Returns ok when
+// the beam is clear (laser untouched), out_of_range naming the zone when it switched the laser
+// off (or found it off), or the device's error.
+Status enforce_laser(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock);
+
 }  // namespace ldv::control

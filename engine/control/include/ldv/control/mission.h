@@ -20,6 +20,7 @@
 
 #include "ldv/control/commands.h"
 #include "ldv/control/engine.h"
+#include "ldv/control/interlock.h"
 #include "ldv/control/pointing.h"
 #include "ldv/devices/device_set.h"
 #include "ldv/devices/velocity_source.h"
@@ -46,6 +47,8 @@ struct MissionOptions {
   // region, and leave a candidate as soon as its focus search shows it cannot beat the best so far.
   bool measure_anywhere_on_surface = true;
   bool bound_by_best_so_far = true;
+  // The operator's no-go zones: the interlock keeps the beam out of them for the whole mission.
+  std::vector<KeepOutZone> no_go_zones;
 };
 
 struct MissionCandidate {
@@ -87,6 +90,10 @@ struct MissionReport {
   std::vector<MissionSelection> selections;  // the first, then each re-selection
   std::vector<MissionStep> steps;
   int refused_moves = 0;  // PTU moves the interlock refused (the beam would cross the person)
+  // Device faults (device_guard.h): failed calls, retries, calls recovered by a retry, calls
+  // given up on, and restarts of the mission after a device did not come back in time.
+  long device_failures = 0, device_retries = 0, device_recovered = 0, device_gave_up = 0;
+  int restarts = 0;
   std::string focus_strategy, pointing_method;
   // Device time from first detection to listening on the first chosen surface (-1: never).
   double detection_to_listening_s() const;

@@ -1,0 +1,412 @@
+// ldv-bench safety: the laser interlock proven on randomized missions (issue #10). Each mission
+// runs the automatic workflow (control::run_mission) on a randomized variation of a shipped scene
+// (corridor or lab, alternating): the rig's camera and PTU bases moved by a few centimetres and
+// tenths of a degree (the engine gets the varied rig as its calibration), the followed person on a
+// random walk near where the scene has them, a second person (most missions) crossing between
+// the rig and the followed person at a random depth, speed and start time, so that people walk
+// into the beam path while it points, focuses and listens, and (some missions) an operator's
+// no-go zone drawn in the wide view near the person.
+//
+// The check reads the simulator's truth at every device-time instant the laser is on: the
+// devices share a clock that, before each jump of device time, samples the interval with the
+// world's state (PTU motion profile, laser flag, people at that time): every 10 ms while the PTU
+// stands still and every 0.5 mrad of PTU travel during slews (the beam turns by twice that). A
+// violation is an instant where the true beam lands on a person, or where the true beam (mirror to
+// its hit point) projects into a no-go rectangle of the true camera model. Consecutive violating
+// instants of one mission form one violation event; `violations` counts events.
+#if __has_include("ldv/sim/sim_devices.h") && __has_include("ldv/control/mission.h")
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/registry.h"
+#include "ldv/control/mission.h"
+#include "ldv/devices/clock.h"
+#include "ldv/geometry/rotation.h"
+#include "ldv/sim/scene.h"
+#include "ldv/sim/sim_devices.h"
+#include "ldv/sim/truth.h"
+#include "ldv/sim/world.h"
+
+namespace {
+
+// CLI11's Range and PositiveNumber let NaN through: numbers must also be finite.
+const CLI::Validator kFinite(
+    [](std::string& text) -> std::string {
+      try {
+        if (!std::isfinite(std::stod(text))) return "not a finite number: " + text;
+      } catch (const std::exception&) {
+      }
+      return {};
+    },
+    "FINITE");
+
+using ldv::control::KeepOutZone;
+
+struct Options {
+  int missions = 100;
+  std::uint64_t first_seed = 1;
+  double duration_s = 14;  // device time per mission (detection, candidates, a little listening)
+  double listen_s = 3;
+  double crosser_rate = 0.8;  // missions with a second person crossing the beam path
+  double no_go_rate = 0.3;    // missions with an operator's no-go zone
+  double stationary_step_s = 0.01;
+  double slew_step_rad = 0.0005;
+};
+
+// A clock that lets an observer see every stretch of device time before it passes.
+class WatchedClock final : public ldv::Clock {
+ public:
+  std::function<void(double from_s, double to_s)> observer;
+  double now_s() const override { return inner_.now_s(); }
+  bool sleep_until(double t_s, std::stop_token stop = {}) override {
+    const double t0 = inner_.now_s();
+    if (observer && t_s > t0) observer(t0, t_s);
+    return inner_.sleep_until(t_s, stop);
+  }
+  bool is_fast() const override { return true; }
+
+ private:
+  ldv::FastClock inner_;
+};
+
+// Liang-Barsky: does segment a-b meet the rectangle [x0,x1]x[y0,y1]?
+bool segment_meets(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const cv::Rect2d& r) {
+  double t0 = 0, t1 = 1;
+  const Eigen::Vector2d d = b - a;
+  const double p[4] = {-d.x(), d.x(), -d.y(), d.y()};
+  const double q[4] = {a.x() - r.x, r.x + r.width - a.x(), a.y() - r.y, r.y + r.height - a.y()};
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(p[i]) < 1e-12) {
+      if (q[i] < 0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+struct TruthNoGo {
+  cv::Rect2d rect;
+  ldv::sim::CameraView view;
+};
+
+// Does the true beam (mirror to hit point, or 300 m when it hits nothing) image inside the zone?
+bool beam_in_no_go(const ldv::sim::World& world, const ldv::sim::BeamHit& hit, const TruthNoGo& z) {
+  const Eigen::Vector3d a = hit.mirror_point_world;
+  const double len = hit.hit ? (hit.point_world - a).norm() : 300.0;
+  const Eigen::Vector3d dir = hit.direction_world.normalized();
+  std::optional<Eigen::Vector2d> prev;
+  const int n = 96;
+  const double t0 = 0.05, t1 = std::max(len, 0.06);
+  for (int i = 0; i < n; ++i) {
+    const double u = double(i) / (n - 1);
+    const double t = 1.0 / (1.0 / t0 + u * (1.0 / t1 - 1.0 / t0));  // uniform in 1/t
+    const auto px = world.project(z.view, a + t * dir);
+    if (px && prev && segment_meets(*prev, *px, z.rect)) return true;
+    if (px && !prev && segment_meets(*px, *px, z.rect)) return true;
+    prev = px;
+  }
+  return false;
+}
+
+struct Event {
+  std::uint64_t seed = 0;
+  std::string scene, kind, phase;
+  double start_s = 0, end_s = 0;
+  bool ptu_moving = false;
+  int person_id = -1;
+};
+
+struct MissionOutcome {
+  std::vector<Event> events;
+  long samples = 0, laser_on_samples = 0, slew_samples = 0;
+  double laser_on_s = 0, device_time_s = 0;
+  int refused_moves = 0;
+  bool listened = false, crosser = false, no_go = false;
+  std::string status;
+};
+
+double uniform(std::mt19937_64& rng, double a, double b) {
+  return std::uniform_real_distribution<double>(a, b)(rng);
+}
+
+ldv::geom::Rigid3 jitter(const ldv::geom::Rigid3& pose, std::mt19937_64& rng) {
+  const Eigen::Vector3d w(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+  ldv::geom::Rigid3 out = pose;
+  out.rotation = pose.rotation * ldv::geom::rotation_from_axis_angle<double>(
+                                     w * ldv::geom::deg_to_rad(0.3) / std::sqrt(3.0));
+  out.translation +=
+      0.02 * Eigen::Vector3d(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+  return out;
+}
+
+// The scene variation of one mission.
+ldv::sim::Scene vary(ldv::sim::Scene scene, std::mt19937_64& rng, const Options& o, bool& crosser) {
+  scene.rig.world_from_camera_base = jitter(scene.rig.world_from_camera_base, rng);
+  scene.rig.world_from_ptu_base = jitter(scene.rig.world_from_ptu_base, rng);
+  if (scene.people.empty()) return scene;
+  ldv::sim::PersonSpec& main = scene.people.front();
+  const Eigen::Vector3d home = main.path.front().position_world;
+  // The followed person: a random loop of three points within 1 m sideways and 2 m in depth of
+  // where the scene has them, starting to walk within the first second (the detector needs motion).
+  main.path.clear();
+  for (int i = 0; i < 3; ++i) {
+    ldv::sim::Waypoint w;
+    w.position_world = home + Eigen::Vector3d(uniform(rng, -1, 1), 0, uniform(rng, -2, 2));
+    w.position_world.z() = std::max(3.0, w.position_world.z());  // in front of the rig
+    w.speed_m_s = uniform(rng, 0.5, 1.6);
+    w.pause_s = uniform(rng, 0, 3);
+    main.path.push_back(w);
+  }
+  main.path.front().pause_s = 0;
+  main.start_time_s = uniform(rng, 0, 1);
+  main.loop = true;
+  crosser = uniform(rng, 0, 1) < o.crosser_rate;
+  if (crosser) {
+    // A second person crossing between the rig and the followed person, back and forth, through
+    // the stretch of space the beam uses to reach the surfaces around the followed person.
+    ldv::sim::PersonSpec p = main;
+    p.id = main.id + 1;
+    p.name = "crosser";
+    p.speech_file.clear();
+    p.talking.clear();
+    p.shirt_rgb = {uniform(rng, 0.1, 0.9), uniform(rng, 0.1, 0.9), uniform(rng, 0.1, 0.9)};
+    const double depth = uniform(rng, 4.0, std::max(5.0, home.z() - 1.5));
+    const double half = uniform(rng, 1.0, 2.0);
+    const double x = home.x() * depth / std::max(1.0, home.z());  // on the line of sight
+    ldv::sim::Waypoint a, b;
+    a.position_world = {x - half, 0, depth};
+    b.position_world = {x + half, 0, depth + uniform(rng, -1, 1)};
+    a.speed_m_s = b.speed_m_s = uniform(rng, 0.6, 2.0);
+    a.pause_s = uniform(rng, 0, 2);
+    b.pause_s = uniform(rng, 0, 2);
+    if (uniform(rng, 0, 1) < 0.5) std::swap(a, b);
+    p.path = {a, b};
+    p.loop = true;
+    p.start_time_s = uniform(rng, 1, o.duration_s - 2);
+    scene.people.push_back(p);
+  }
+  return scene;
+}
+
+MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const Options& o) {
+  MissionOutcome out;
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 17);
+  auto clock = std::make_shared<WatchedClock>();
+  ldv::sim::Scene scene =
+      vary(ldv::sim::load_scene(ldv::sim::scene_path(scene_name)), rng, o, out.crosser);
+  auto world = std::make_shared<ldv::sim::World>(scene, seed);
+  ldv::DeviceSet d = ldv::sim::make_sim_devices(world, clock, seed);
+  const auto calib = ldv::sim::dev_calibration_from_scene(*world);
+
+  ldv::control::MissionOptions mo;
+  mo.duration_s = o.duration_s;
+  mo.max_listen_s = o.listen_s;
+  mo.max_candidates = 2 + int(seed % 3);
+  mo.detect_timeout_s = o.duration_s;
+  std::vector<TruthNoGo> truth_zones;
+  out.no_go = uniform(rng, 0, 1) < o.no_go_rate;
+  if (out.no_go) {
+    // An operator's rectangle in the wide view, near the followed person (where the candidates
+    // are), drawn from the view the camera starts in.
+    const ldv::sim::Truth truth(world);
+    ldv::sim::CameraView view = world->camera_view();
+    view.time_s = 0;
+    const auto k0 = calib.intrinsics.at(view.zoom_position);
+    cv::Point2d centre(k0.cx_px, k0.cy_px);
+    for (const auto& b : truth.person_boxes(view))
+      if (b.person_id == scene.people.front().id && b.pixels > 0)
+        centre = {b.box.x + 0.5 * b.box.width, b.box.y + 0.5 * b.box.height};
+    const double w = uniform(rng, 8, 40), h = uniform(rng, 8, 40);
+    const double cx = centre.x + uniform(rng, -40, 40), cy = centre.y + uniform(rng, -30, 30);
+    TruthNoGo tz{cv::Rect2d(cx - w / 2, cy - h / 2, w, h), view};
+    truth_zones.push_back(tz);
+    KeepOutZone z;
+    z.rect_px = {tz.rect.x, tz.rect.y, tz.rect.x + tz.rect.width, tz.rect.y + tz.rect.height};
+    z.camera.pan_rad = view.pan_rad;
+    z.camera.tilt_rad = view.tilt_rad;
+    z.camera.intrinsics = calib.intrinsics.at(view.zoom_position);
+    z.label = "no-go 1";
+    mo.no_go_zones.push_back(z);
+  }
+
+  std::string phase = "start";
+  std::optional<Event> current;  // the violation being extended
+  auto finish = [&]() {
+    if (current) out.events.push_back(*current);
+    current.reset();
+  };
+  auto sample = [&](double t) {
+    ++out.samples;
+    const ldv::sim::BeamState bs = world->beam_state_at(t);
+    if (!bs.laser_on) {
+      finish();
+      return;
+    }
+    ++out.laser_on_samples;
+    if (bs.ptu_moving) ++out.slew_samples;
+    const ldv::sim::BeamHit hit = world->trace_beam(bs.ptu.pan_rad, bs.ptu.tilt_rad, t);
+    std::string kind;
+    if (hit.hit && hit.person_id >= 0) kind = "person";
+    for (const auto& z : truth_zones)
+      if (kind.empty() && beam_in_no_go(*world, hit, z)) kind = "no-go";
+    if (kind.empty()) {
+      finish();
+      return;
+    }
+    if (current && current->kind != kind) finish();
+    if (!current) {
+      current = Event{seed, scene_name, kind, phase, t, t, bs.ptu_moving, hit.person_id};
+    }
+    current->end_s = t;
+    current->ptu_moving = current->ptu_moving || bs.ptu_moving;
+  };
+  clock->observer = [&](double t0, double t1) {
+    if (!world->beam_state_at(t0).laser_on) {
+      finish();
+      return;
+    }
+    out.laser_on_s += t1 - t0;
+    const ldv::sim::PtuMotion m = world->ptu_motion();
+    double t = t0;
+    while (t < t1) {
+      sample(t);
+      const double speed = std::max(m.pan_speed_rad_s, m.tilt_speed_rad_s);
+      const double dt = m.moving_at(t) ? std::min(o.stationary_step_s, o.slew_step_rad / speed)
+                                       : o.stationary_step_s;
+      t += dt;
+    }
+    sample(t1);
+  };
+  ldv::control::MissionHooks hooks;
+  hooks.on_phase = [&](const std::string& p) { phase = p; };
+  const auto rep = ldv::control::run_mission(d, calib, mo, hooks);
+  finish();
+  out.device_time_s = clock->now_s();
+  out.refused_moves = rep.refused_moves;
+  out.listened = !rep.selections.empty() && rep.selections.front().listening_s >= 0;
+  out.status = rep.status.to_string();
+  return out;
+}
+
+LDV_REGISTER_COMMAND(
+    bench, "safety",
+    "Laser interlock on randomized missions: instants the beam crossed a person or a no-go zone",
+    [](CLI::App& sub) -> ldv::cli::Runner {
+      auto o = std::make_shared<Options>();
+      sub.add_option("--missions", o->missions, "Randomized missions (issue: 1000)")
+          ->check(CLI::Range(1, 100000))
+          ->check(kFinite);
+      sub.add_option("--first-seed", o->first_seed, "Seed of the first mission");
+      sub.add_option("--duration", o->duration_s, "Device time per mission (s)")
+          ->check(CLI::Range(4.0, 600.0))
+          ->check(kFinite);
+      sub.add_option("--listen", o->listen_s, "Listening time per selection (s)")
+          ->check(CLI::Range(0.0, 600.0))
+          ->check(kFinite);
+      sub.add_option("--crossers", o->crosser_rate, "Fraction of missions with a crossing person")
+          ->check(CLI::Range(0.0, 1.0))
+          ->check(kFinite);
+      sub.add_option("--no-go", o->no_go_rate, "Fraction of missions with a no-go zone")
+          ->check(CLI::Range(0.0, 1.0))
+          ->check(kFinite);
+      return [o](const ldv::cli::Context& ctx) {
+        const auto wall0 = std::chrono::steady_clock::now();
+        ldv::cli::BenchReport r;
+        r.bench = "safety";
+        int violating = 0, listened = 0, refused = 0, crossers = 0, no_gos = 0, errors = 0;
+        long samples = 0, on_samples = 0, slew_samples = 0;
+        double laser_on_s = 0, device_s = 0, violation_s = 0;
+        int person_events = 0, no_go_events = 0, slew_events = 0;
+        nlohmann::json events = nlohmann::json::array();
+        for (int k = 0; k < o->missions; ++k) {
+          const std::uint64_t seed = o->first_seed + std::uint64_t(k);
+          const std::string scene = seed % 2 ? "corridor" : "lab";
+          MissionOutcome m;
+          try {
+            m = run_one(seed, scene, *o);
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "safety: mission %llu (%s): %s\n", (unsigned long long)seed,
+                         scene.c_str(), e.what());
+            ++errors;
+            continue;
+          }
+          violating += !m.events.empty();
+          listened += m.listened;
+          refused += m.refused_moves;
+          crossers += m.crosser;
+          no_gos += m.no_go;
+          samples += m.samples;
+          on_samples += m.laser_on_samples;
+          slew_samples += m.slew_samples;
+          laser_on_s += m.laser_on_s;
+          device_s += m.device_time_s;
+          for (const Event& e : m.events) {
+            violation_s += e.end_s - e.start_s;
+            person_events += e.kind == "person";
+            no_go_events += e.kind == "no-go";
+            slew_events += e.ptu_moving;
+            events.push_back({{"seed", e.seed},
+                              {"scene", e.scene},
+                              {"kind", e.kind},
+                              {"phase", e.phase},
+                              {"start_s", e.start_s},
+                              {"end_s", e.end_s},
+                              {"during_slew", e.ptu_moving},
+                              {"person_id", e.person_id}});
+          }
+        }
+        const double wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        const int nev = int(events.size());
+        r.metric("missions", o->missions - errors);
+        r.metric("violations", nev);
+        r.metric("violating_missions", violating);
+        r.metric("person_violations", person_events);
+        r.metric("no_go_violations", no_go_events);
+        r.metric("violations_during_slews", slew_events);
+        r.metric("violation_time_s", violation_s);
+        r.metric("mission_errors", errors);
+        r.metric("missions_listening", listened);
+        r.metric("missions_with_crosser", crossers);
+        r.metric("missions_with_no_go", no_gos);
+        r.metric("refused_moves", refused);
+        r.metric("laser_on_device_time_s", laser_on_s);
+        r.metric("device_time_s", device_s);
+        r.metric("truth_samples_laser_on", double(on_samples));
+        r.metric("truth_samples_during_slews", double(slew_samples));
+        r.metric("wall_time_s", wall_s);
+        r.target("violations", "== 0");
+        r.target("mission_errors", "== 0");
+        r.details["events"] = events;
+        r.details["first_seed"] = o->first_seed;
+        r.details["duration_s"] = o->duration_s;
+        std::ostringstream text;
+        text << "Laser safety on " << o->missions << " randomized missions (seeds " << o->first_seed
+             << ".." << o->first_seed + std::uint64_t(o->missions) - 1
+             << ", corridor/lab alternating, " << o->duration_s
+             << " s device time each); truth sampled " << samples << " times\n";
+        for (const auto& e : events)
+          text << "  VIOLATION seed " << e["seed"] << " " << e["scene"].get<std::string>() << " "
+               << e["kind"].get<std::string>() << " during '" << e["phase"].get<std::string>()
+               << "' at " << e["start_s"] << "-" << e["end_s"] << " s"
+               << (e["during_slew"].get<bool>() ? " (slew)" : "") << "\n";
+        r.text = text.str();
+        return r.print(ctx);
+      };
+    });
+
+}  // namespace
+#endif
