@@ -162,6 +162,9 @@ cv::Mat mean_shift_filter(const cv::Mat& lab, int hs, double hr, int iterations,
   cv::Mat out(lab.size(), CV_32FC3);
   const float hr2 = static_cast<float>(hr * hr);
   const int w = lab.cols, h = lab.rows;
+  CV_Assert(lab.type() == CV_32FC3);
+  const float* base = lab.ptr<float>(0);
+  const std::size_t stride = lab.step1();  // floats per row
   cv::parallel_for_(
       cv::Range(0, h),
       [&](const cv::Range& rows) {
@@ -169,40 +172,53 @@ cv::Mat mean_shift_filter(const cv::Mat& lab, int hs, double hr, int iterations,
           cv::Vec3f* o = out.ptr<cv::Vec3f>(y);
           for (int x = 0; x < w; ++x) {
             float cx = static_cast<float>(x), cy = static_cast<float>(y);
-            cv::Vec3f c = lab.at<cv::Vec3f>(y, x);
+            const float* start = base + static_cast<std::size_t>(y) * stride + 3 * x;
+            float c0 = start[0], c1 = start[1], c2 = start[2];
             for (int it = 0; it < iterations; ++it) {
-              const int ix = static_cast<int>(std::lround(cx)),
-                        iy = static_cast<int>(std::lround(cy));
+              // cx, cy stay inside the image (means of pixel positions): +0.5 rounds them.
+              const int ix = static_cast<int>(cx + 0.5f), iy = static_cast<int>(cy + 0.5f);
               const int x0 = std::max(0, ix - hs), x1 = std::min(w - 1, ix + hs);
               const int y0 = std::max(0, iy - hs), y1 = std::min(h - 1, iy + hs);
-              float sx = 0.f, sy = 0.f, n = 0.f;
-              cv::Vec3f sc(0.f, 0.f, 0.f);
+              // Branch-free flat-kernel sums over raw floats (the compiler vectorises them;
+              // cv::Vec3f arithmetic with a branch per pixel was most of segment_fast's time).
+              float sx = 0.f, sy = 0.f, n = 0.f, s0 = 0.f, s1 = 0.f, s2 = 0.f;
               for (int qy = y0; qy <= y1; ++qy) {
-                const cv::Vec3f* row = lab.ptr<cv::Vec3f>(qy);
+                const float* row = base + static_cast<std::size_t>(qy) * stride;
+                float row_n = 0.f;
                 for (int qx = x0; qx <= x1; ++qx) {
-                  const cv::Vec3f d = row[qx] - c;
-                  if (d.dot(d) > hr2) continue;
-                  sx += static_cast<float>(qx);
-                  sy += static_cast<float>(qy);
-                  sc += row[qx];
-                  n += 1.f;
+                  const float* q = row + 3 * qx;
+                  const float d0 = q[0] - c0, d1 = q[1] - c1, d2 = q[2] - c2;
+                  const float in = d0 * d0 + d1 * d1 + d2 * d2 <= hr2 ? 1.f : 0.f;
+                  row_n += in;
+                  sx += in * static_cast<float>(qx);
+                  s0 += in * q[0];
+                  s1 += in * q[1];
+                  s2 += in * q[2];
                 }
+                n += row_n;
+                sy += row_n * static_cast<float>(qy);
               }
               if (n <= 0.f) break;
-              const float nx = sx / n, ny = sy / n;
-              const cv::Vec3f nc = sc * (1.f / n);
-              const cv::Vec3f dc = nc - c;
-              const float shift = std::abs(nx - cx) + std::abs(ny - cy) + std::sqrt(dc.dot(dc));
+              const float inv = 1.f / n;
+              const float nx = sx * inv, ny = sy * inv;
+              const float n0 = s0 * inv, n1 = s1 * inv, n2 = s2 * inv;
+              const float e0 = n0 - c0, e1 = n1 - c1, e2 = n2 - c2;
+              const float shift =
+                  std::abs(nx - cx) + std::abs(ny - cy) + std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
               cx = nx;
               cy = ny;
-              c = nc;
+              c0 = n0;
+              c1 = n1;
+              c2 = n2;
               if (shift < 0.3f) break;
             }
-            o[x] = c;
+            o[x] = cv::Vec3f(c0, c1, c2);
           }
         }
       },
-      std::max(1, threads));
+      // Many more stripes than threads: on a loaded machine a descheduled worker no longer holds
+      // half the image; the other takes its stripes.
+      8.0 * std::max(1, threads));
   return out;
 }
 
@@ -210,6 +226,23 @@ cv::Mat mean_shift_filter(const cv::Mat& lab, int hs, double hr, int iterations,
 
 int relabel_compact(cv::Mat& labels) {
   CV_Assert(labels.type() == CV_32S);
+  double min_id = 0.0, max_id = 0.0;
+  if (!labels.empty()) cv::minMaxLoc(labels, &min_id, &max_id);
+  if (min_id >= 0.0 && max_id < 4.0 * static_cast<double>(labels.total()) + 1024.0) {
+    // Ids are small non-negative numbers (pixel indices or region ids): a table instead of a
+    // hash map (a hash lookup per pixel was a fifth of segment_fast's time at 640x480).
+    std::vector<int> table(static_cast<std::size_t>(max_id) + 1, -1);
+    int next = 0;
+    for (int y = 0; y < labels.rows; ++y) {
+      int* l = labels.ptr<int>(y);
+      for (int x = 0; x < labels.cols; ++x) {
+        int& slot = table[static_cast<std::size_t>(l[x])];
+        if (slot < 0) slot = next++;
+        l[x] = slot;
+      }
+    }
+    return next;
+  }
   std::unordered_map<int, int> map;
   map.reserve(1024);
   for (int y = 0; y < labels.rows; ++y) {
@@ -222,9 +255,22 @@ int relabel_compact(cv::Mat& labels) {
   return static_cast<int>(map.size());
 }
 
+namespace {
+std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
+                                      const cv::Mat& labels, int outline_min_px);
+}  // namespace
+
 std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
                                      int outline_min_px) {
   CV_Assert(bgr.type() == CV_8UC3 && labels.type() == CV_32S && bgr.size() == labels.size());
+  cv::Mat lab8;
+  cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
+  return describe_with_lab(bgr, lab8, labels, outline_min_px);
+}
+
+namespace {
+std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
+                                      const cv::Mat& labels, int outline_min_px) {
   double max_id = 0.0;
   cv::minMaxLoc(labels, nullptr, &max_id);
   const int n = labels.empty() ? 0 : static_cast<int>(max_id) + 1;
@@ -236,9 +282,8 @@ std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
   std::vector<int> interior(static_cast<std::size_t>(n), 0);
   std::vector<cv::Point> lo(static_cast<std::size_t>(n), cv::Point(labels.cols, labels.rows));
   std::vector<cv::Point> hi(static_cast<std::size_t>(n), cv::Point(-1, -1));
-  cv::Mat grey, gx, gy, lab8;
+  cv::Mat grey, gx, gy;
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
   cv::Sobel(grey, gx, CV_16S, 1, 0);
   cv::Sobel(grey, gy, CV_16S, 0, 1);
   for (int y = 0; y < labels.rows; ++y) {
@@ -254,8 +299,7 @@ std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
       Region& r = regions[id];
       ++r.area_px;
       sum_bgr[id] += cv::Vec3d(c[x][0], c[x][1], c[x][2]);
-      const cv::Vec3f lf = lab_from_8u(lb[x]);
-      sum_lab[id] += cv::Vec3d(lf[0], lf[1], lf[2]);
+      sum_lab[id] += cv::Vec3d(lb[x][0], lb[x][1], lb[x][2]);  // 8-bit units; mean converted
       sx[id] += x;
       sy[id] += y;
       lo[id].x = std::min(lo[id].x, x);
@@ -279,7 +323,9 @@ std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
     r.bbox = cv::Rect(lo[k], hi[k] + cv::Point(1, 1));
     r.centroid_px = {sx[k] / a, sy[k] / a};
     r.mean_bgr = sum_bgr[k] / a;
-    r.mean_lab = sum_lab[k] / a;
+    const cv::Vec3d lab8_mean = sum_lab[k] / a;  // lab_from_8u is affine: convert the mean
+    r.mean_lab =
+        cv::Vec3d(lab8_mean[0] * (100.0 / 255.0), lab8_mean[1] - 128.0, lab8_mean[2] - 128.0);
     const double b = r.mean_bgr[0], g = r.mean_bgr[1], red = r.mean_bgr[2];
     r.red_reflectance = red / 255.0;
     r.redness = std::max(0.0, red - std::max(g, b)) / 255.0;
@@ -309,6 +355,7 @@ std::vector<Region> describe_regions(const cv::Mat& bgr, const cv::Mat& labels,
   });
   return regions;
 }
+}  // namespace
 
 Segmentation segment_baseline(const cv::Mat& bgr, const BaselineSegmentParams& params) {
   CV_Assert(bgr.type() == CV_8UC3);
@@ -363,6 +410,10 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params,
   merge_small_regions(small_labels, filtered, std::max(1, params.min_region_px / (ds * ds)));
   lap(&tm.label_ms);
 
+  // Full-resolution Lab once, for the boundary refinement and the region statistics (a
+  // cvtColor per boundary cell cost more than the whole frame at once).
+  cv::Mat full_lab8;
+  cv::cvtColor(bgr, full_lab8, cv::COLOR_BGR2Lab);
   Segmentation seg;
   if (ds == 1) {
     seg.labels = small_labels;
@@ -422,7 +473,6 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params,
       cv::parallel_for_(
           cv::Range(0, static_cast<int>(cells.size())),
           [&](const cv::Range& range) {
-            cv::Mat lab8;
             for (int i = range.start; i < range.end; ++i) {
               const Cell& c = cells[static_cast<std::size_t>(i)];
               // Pixels that INTER_NEAREST mapped to this cell.
@@ -433,12 +483,11 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params,
               const int y1 =
                   std::min(bgr.rows, static_cast<int>(std::ceil((c.sy + 1) * fy - 1e-9)));
               if (x1 <= x0 || y1 <= y0) continue;
-              cv::cvtColor(bgr(cv::Rect(x0, y0, x1 - x0, y1 - y0)), lab8, cv::COLOR_BGR2Lab);
               for (int y = y0; y < y1; ++y) {
-                const cv::Vec3b* px = lab8.ptr<cv::Vec3b>(y - y0);
+                const cv::Vec3b* px = full_lab8.ptr<cv::Vec3b>(y);
                 int* out = full.ptr<int>(y);
                 for (int x = x0; x < x1; ++x) {
-                  const cv::Vec3f col = lab_from_8u(px[x - x0]);
+                  const cv::Vec3f col = lab_from_8u(px[x]);
                   int best = out[x];
                   float best_d = std::numeric_limits<float>::max();
                   for (int k = 0; k < c.n; ++k) {
@@ -454,12 +503,12 @@ Segmentation segment_fast(const cv::Mat& bgr, const FastSegmentParams& params,
               }
             }
           },
-          std::max(1, params.threads));
+          8.0 * std::max(1, params.threads));
       relabel_compact(seg.labels);
     }
   }
   lap(&tm.refine_ms);
-  seg.regions = describe_regions(bgr, seg.labels, params.outline_min_px);
+  seg.regions = describe_with_lab(bgr, full_lab8, seg.labels, params.outline_min_px);
   lap(&tm.describe_ms);
   return seg;
 }
