@@ -230,7 +230,7 @@ int relabel_compact(cv::Mat& labels) {
   if (!labels.empty()) cv::minMaxLoc(labels, &min_id, &max_id);
   if (min_id >= 0.0 && max_id < 4.0 * static_cast<double>(labels.total()) + 1024.0) {
     // Ids are small non-negative numbers (pixel indices or region ids): a table instead of a
-    // hash map (a hash lookup per pixel was a fifth of segment_fast's time at 640x480).
+    // hash map (one hash lookup per pixel at full resolution, twice per frame).
     std::vector<int> table(static_cast<std::size_t>(max_id) + 1, -1);
     int next = 0;
     for (int y = 0; y < labels.rows; ++y) {
