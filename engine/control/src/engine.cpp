@@ -164,7 +164,6 @@ void Engine::push(Command command) {
 
 namespace {
 constexpr double kPollS = 0.25;
-thread_local double t_last_poll_s = -1e300;  // device time of the engine thread's last poll
 }  // namespace
 
 void Engine::run(std::stop_token stop) {
@@ -191,7 +190,7 @@ void Engine::run(std::stop_token stop) {
         action = action_stop_.get_token();
       }
       execute(*cmd, action);
-      t_last_poll_s = -1e300;  // show the command's effect in the next snapshot
+      last_poll_s_.reset();  // show the command's effect in the next snapshot
     }
     publish(true);
   }
@@ -217,7 +216,6 @@ CameraPose Engine::camera_pose() {
 }
 
 void Engine::publish(bool grab_frame) {
-  const bool force_poll = t_last_poll_s == -1e300;
   ++tick_;
   state_.tick = tick_;
   if (devices_.clock) state_.device_time_s = devices_.clock->now_s();
@@ -226,11 +224,10 @@ void Engine::publish(bool grab_frame) {
   // device time, real time on a real-time clock). Polling on every publish held the snapshot
   // rate near 1-5 per second and slowed the mission (which publishes on every frame and phase),
   // so the states are re-read at most every kPollS of device time, and right after a command;
-  // snapshots in between carry the last ones. Only the engine thread publishes, so the last poll
-  // time is kept per thread.
+  // snapshots in between carry the last ones.
   const double now_s = state_.device_time_s;
-  const bool poll = force_poll || !(now_s - t_last_poll_s < kPollS && now_s >= t_last_poll_s);
-  if (poll) t_last_poll_s = now_s;
+  const bool poll = !last_poll_s_ || !(now_s - *last_poll_s_ < kPollS && now_s >= *last_poll_s_);
+  if (poll) last_poll_s_ = now_s;
   if (!poll && !grab_frame) {
     snapshot_.store(std::make_shared<const Snapshot>(state_));
     return;

@@ -108,6 +108,7 @@ class Engine {
   Snapshot state_;
   std::optional<geom::Triangulation> last_spot_;
   std::uint64_t tick_ = 0;
+  std::optional<double> last_poll_s_;  // device time of the last device-state poll (none: poll)
 
   std::mutex queue_mutex_;
   std::condition_variable_any queue_cv_;
