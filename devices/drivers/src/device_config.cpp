@@ -225,7 +225,7 @@ Result<DeviceConfig> parse_device_config(const std::string& json_text, const std
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // bad syntax, or a number out of range such as 1e999
     return Status(StatusCode::invalid_argument, source + ": not valid JSON: " + e.what());
   }
   try {

@@ -469,7 +469,7 @@ Scene parse_scene(const std::string& json_text, const std::string& source_name,
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // bad syntax, or a number out of range such as 1e999
     throw SceneError(source_name + ": not valid JSON: " + e.what());
   }
   const Node root(j, source_name, "");
