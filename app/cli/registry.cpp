@@ -1,7 +1,9 @@
 #include "cli/registry.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -12,6 +14,22 @@ namespace {
 std::map<std::string, std::vector<Command>>& registry() {
   static std::map<std::string, std::vector<Command>> r;
   return r;
+}
+
+// CLI11's PositiveNumber and Range let "nan" through (every comparison with NaN is false), so
+// every floating-point argument of the chosen command is checked here once, whatever its
+// validators: NaN and infinities are never a meaningful device time, distance or rate.
+std::string first_non_finite(const CLI::App& sub) {
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->count() == 0 || opt->get_type_name().find("FLOAT") == std::string::npos) continue;
+    for (const std::string& text : opt->results()) {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (end != text.c_str() && !std::isfinite(v))
+        return opt->get_name() + ": '" + text + "' is not a finite number";
+    }
+  }
+  return {};
 }
 
 }  // namespace
@@ -35,13 +53,30 @@ int run_main(const std::string& program, const std::string& description, int arg
     sub->add_flag("--json", ctx.json, "Machine-readable JSON on stdout");
     runners.emplace_back(sub, cmd.setup(*sub));
   }
+  const auto known = [&](const char* name) {
+    return std::any_of(cmds.begin(), cmds.end(), [&](const Command& c) { return c.name == name; });
+  };
+  if (argc > 1 && argv[1][0] != '-' && !known(argv[1])) {
+    std::string names;
+    for (const auto& cmd : cmds) names += (names.empty() ? "" : ", ") + cmd.name;
+    std::fprintf(stderr,
+                 "%s: unknown command '%s' (one of: %s)\nRun with --help for more information.\n",
+                 program.c_str(), argv[1], names.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the offending flag; --help is a "parse error" with code 0.
+    return app.exit(e) == 0 ? 0 : 2;
   }
   for (auto& [sub, run] : runners) {
     if (sub->parsed()) {
+      if (const std::string bad = first_non_finite(*sub); !bad.empty()) {
+        std::fprintf(stderr, "%s %s: %s\nRun with --help for more information.\n", program.c_str(),
+                     sub->get_name().c_str(), bad.c_str());
+        return 2;
+      }
       try {
         return run(ctx);
       } catch (const std::exception& e) {

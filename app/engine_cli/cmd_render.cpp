@@ -53,7 +53,7 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--pan", o->pan_deg, "Camera pan (deg, + right)");
       sub.add_option("--tilt", o->tilt_deg, "Camera tilt (deg, + up)");
       sub.add_option("--zoom", o->zoom, "Camera zoom position (0..16384)")
-          ->check(CLI::Range(0, 1 << 20));
+          ->check(CLI::Range(0, 16384));
       sub.add_option("--ptu-pan", o->ptu_pan_deg, "PTU pan (deg)");
       sub.add_option("--ptu-tilt", o->ptu_tilt_deg, "PTU tilt (deg)");
       sub.add_option("--time", o->time_s, "Scene time (s): where the people are")

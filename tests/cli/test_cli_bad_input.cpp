@@ -54,8 +54,8 @@ fs::path write(const fs::path& dir, const std::string& name, const std::string& 
   return f;
 }
 
-// A refusal: a non-zero exit that is not a signal (CLI11 uses 1xx for argument errors), and the
-// output names `place`.
+// A refusal: a non-zero exit that is not a signal (2 for argument errors), and the output names
+// `place`.
 void expect_refused(const std::string& command, const std::string& place) {
   const CmdResult r = run_cmd(command);
   EXPECT_TRUE(r.exit_code > 0 && r.exit_code < 128) << command << "\nexit " << r.exit_code << "\n"
@@ -66,9 +66,9 @@ void expect_refused(const std::string& command, const std::string& place) {
 }
 
 TEST(CliBadInput, UnknownSubcommandAndFlag) {
-  expect_refused(engine() + " no-such-command", "--help");
+  expect_refused(engine() + " no-such-command", "'no-such-command'");
   expect_refused(engine() + " mission --out /tmp/x --no-such-flag", "--no-such-flag");
-  expect_refused(bench() + " no-such-bench", "--help");
+  expect_refused(bench() + " no-such-bench", "'no-such-bench'");
   expect_refused(bench() + " safety --missions 0", "--missions");
 }
 
@@ -80,6 +80,11 @@ TEST(CliBadInput, OutOfRangeAndNotANumber) {
   expect_refused(engine() + " mission --candidates 99 --out " + d.string(), "--candidates");
   expect_refused(engine() + " mission --focus warp --out " + d.string(), "--focus");
   expect_refused(engine() + " mission --duration 5", "--out");  // required
+  expect_refused(engine() + " mission --duration nan --out " + d.string(), "--duration");
+  expect_refused(engine() + " render --scene corridor --pan nan --out " + (d / "x.png").string(),
+                 "--pan");
+  expect_refused(engine() + " render --scene corridor --zoom 99999 --out " + (d / "x.png").string(),
+                 "--zoom");
   expect_refused(bench() + " faults --per-minute nan", "--per-minute");
   expect_refused(bench() + " safety --duration nan", "--duration");
   fs::remove_all(d);
