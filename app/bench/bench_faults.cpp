@@ -41,17 +41,6 @@
 
 namespace {
 
-// CLI11's Range and PositiveNumber let NaN through: numbers must also be finite.
-const CLI::Validator kFinite(
-    [](std::string& text) -> std::string {
-      try {
-        if (!std::isfinite(std::stod(text))) return "not a finite number: " + text;
-      } catch (const std::exception&) {
-      }
-      return {};
-    },
-    "FINITE");
-
 struct Options {
   std::string scene = "corridor";
   std::uint64_t seed = 1;
@@ -179,15 +168,12 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--scene", o->scene, "Scene");
       sub.add_option("--seed", o->seed, "Seed (simulator and fault plan)");
       sub.add_option("--duration", o->duration_s, "Mission length, device time (s)")
-          ->check(CLI::Range(30.0, 86400.0))
-          ->check(kFinite);
+          ->check(CLI::Range(30.0, 86400.0));
       sub.add_option("--per-minute", o->per_minute, "Faults per minute of device time")
-          ->check(CLI::Range(0.0, 60.0))
-          ->check(kFinite);
+          ->check(CLI::Range(0.0, 60.0));
       sub.add_option("--hang-wall-s", o->hang_wall_s,
                      "Wall seconds without device-time progress that count as a hang")
-          ->check(CLI::PositiveNumber)
-          ->check(kFinite);
+          ->check(CLI::PositiveNumber);
       sub.add_flag("--in-process", o->in_process, "Run without a child process (debugging)");
       return [o](const ldv::cli::Context& ctx) {
         using nlohmann::json;

@@ -36,17 +36,6 @@
 
 namespace {
 
-// CLI11's Range and PositiveNumber let NaN through: numbers must also be finite.
-const CLI::Validator kFinite(
-    [](std::string& text) -> std::string {
-      try {
-        if (!std::isfinite(std::stod(text))) return "not a finite number: " + text;
-      } catch (const std::exception&) {
-      }
-      return {};
-    },
-    "FINITE");
-
 using ldv::control::KeepOutZone;
 
 struct Options {
@@ -307,21 +296,16 @@ LDV_REGISTER_COMMAND(
     [](CLI::App& sub) -> ldv::cli::Runner {
       auto o = std::make_shared<Options>();
       sub.add_option("--missions", o->missions, "Randomized missions (issue: 1000)")
-          ->check(CLI::Range(1, 100000))
-          ->check(kFinite);
+          ->check(CLI::Range(1, 100000));
       sub.add_option("--first-seed", o->first_seed, "Seed of the first mission");
       sub.add_option("--duration", o->duration_s, "Device time per mission (s)")
-          ->check(CLI::Range(4.0, 600.0))
-          ->check(kFinite);
+          ->check(CLI::Range(4.0, 600.0));
       sub.add_option("--listen", o->listen_s, "Listening time per selection (s)")
-          ->check(CLI::Range(0.0, 600.0))
-          ->check(kFinite);
+          ->check(CLI::Range(0.0, 600.0));
       sub.add_option("--crossers", o->crosser_rate, "Fraction of missions with a crossing person")
-          ->check(CLI::Range(0.0, 1.0))
-          ->check(kFinite);
+          ->check(CLI::Range(0.0, 1.0));
       sub.add_option("--no-go", o->no_go_rate, "Fraction of missions with a no-go zone")
-          ->check(CLI::Range(0.0, 1.0))
-          ->check(kFinite);
+          ->check(CLI::Range(0.0, 1.0));
       return [o](const ldv::cli::Context& ctx) {
         const auto wall0 = std::chrono::steady_clock::now();
         ldv::cli::BenchReport r;
