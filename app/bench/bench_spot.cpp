@@ -39,12 +39,13 @@
 namespace {
 
 struct Options {
-  int clicks = 6;              // Table 3: clicks per spot
-  int spots_per_type = 3;      // Table 3: spots per spot type
-  int points_per_surface = 2;  // sweep: beam targets per surface
-  double defocus_steps = 40;   // "defocused": this far from the true best step
-  double match_px = 3.0;       // a detection farther than this from the truth is wrong
-  double min_focal_px = 2000;  // sweep: focal length drawn log-uniformly in this range
+  int clicks = 6;               // Table 3: clicks per spot
+  int spots_per_type = 3;       // Table 3: spots per spot type
+  int points_per_surface = 12;  // sweep: beam targets per surface (~400 visible spots, so a 1 %
+                                // rate is several frames, not one)
+  double defocus_steps = 40;    // "defocused": this far from the true best step
+  double match_px = 3.0;        // a detection farther than this from the truth is wrong
+  double min_focal_px = 2000;   // sweep: focal length drawn log-uniformly in this range
   double max_focal_px = 27450;
   std::uint64_t seed = 7;
 };
@@ -63,7 +64,8 @@ const char* type_name(SpotType t) {
 }
 
 struct Frames {
-  cv::Mat on, off, off2;
+  cv::Mat on, off, off2;  // laser on at t; laser off one frame before and one frame after
+  cv::Mat off_mid;        // laser off at t: the middle of a no-spot triple
   ldv::sim::SpotTruth truth;
   ldv::sim::SpotRender drawn;
   ldv::sim::CameraView view;
@@ -101,8 +103,8 @@ struct Stage {
   }
 
   // Aims the beam at target_world and the camera near it (the spot off-centre by up to
-  // offset_frac of the half field of view), renders laser on, laser off one frame earlier, and
-  // another laser-off frame.
+  // offset_frac of the half field of view), renders laser on, laser off one frame earlier and one
+  // frame later, and the same instant with the laser off (for the frames without a spot).
   std::optional<Frames> shoot(const Eigen::Vector3d& target_world, double focal_px,
                               double step_offset, bool speckle, double time_s,
                               std::uint64_t frame_index, std::mt19937_64& rng,
@@ -153,6 +155,8 @@ struct Stage {
     after.time_s = time_s + 1.0 / 30.0;
     ro.frame_index = frame_index + 2;
     f.off2 = renderer->render(after, ro);
+    ro.frame_index = frame_index + 3;
+    f.off_mid = renderer->render(f.view, ro);
     if (f.drawn.drawn) {
       sim::RenderOptions clean = ro;
       clean.noise = false;
@@ -274,7 +278,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
                                  static_cast<std::uint64_t>(type));
         const auto f =
             corridor.shoot(target, 27450.0 * 0.5, offset, speckle, 5.0, frame_index, view_rng, 0.3);
-        frame_index += 3;
+        frame_index += 4;
         if (!f || !f->truth.visible) break;
         dist = f->distance_m;
         radius = f->drawn.radius_px;
@@ -283,7 +287,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         click.seed = f->truth.pixel + Vec2(rr * std::cos(a), rr * std::sin(a));
         click.seed_radius_px = 12.0;
         const auto p = vision::detect_spot_paper(f->on, click);
-        const auto d = vision::detect_spot_difference(f->on, f->off, click);
+        const auto d = vision::detect_spot_difference3(f->off, f->on, f->off2, click);
         if (p)
           paper_px.push_back(p->pixel);
         else
@@ -337,7 +341,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   };
 
   // --- 2. Sweep over surfaces at 5-140 m -------------------------------------------------------
-  Accum ours_acc, paper_acc;
+  Accum ours_acc, paper_acc, ours2_acc;
   std::map<int, Accum> ours_by_bin, paper_by_bin;  // distance bins
   const int bins[] = {5, 10, 20, 40, 80, 160};
   auto bin_of = [&](double d) {
@@ -365,7 +369,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         // Table 3's spot types in turn: a clean focused spot, then a speckled one.
         const bool speckle = (target_index++ % 2) == 1;
         const auto f = stage->shoot(target, focal, 0.0, speckle, t, frame_index, rng);
-        frame_index += 3;
+        frame_index += 4;
         if (!f) continue;
         if (!f->truth.visible ||
             !geom::in_image(stage->truth->intrinsics(f->view.zoom_position), f->truth.pixel, 3.0)) {
@@ -373,9 +377,13 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
           continue;
         }
         const vision::SpotSearchRegion ray = stage->epipolar(*f);
-        const auto d = vision::detect_spot_difference(f->on, f->off, ray);
+        // Ours: three frames (laser off, on, off); beside it the two-frame variant on the same
+        // frames (laser off, then on).
+        const auto d = vision::detect_spot_difference3(f->off, f->on, f->off2, ray);
+        const auto d2 = vision::detect_spot_difference(f->on, f->off, ray);
         const auto p = vision::detect_spot_paper(f->on, ray);
         ours_acc.add(d, f->truth.pixel, o.match_px, f->light_centroid);
+        ours2_acc.add(d2, f->truth.pixel, o.match_px);
         paper_acc.add(p, f->truth.pixel, o.match_px);
         (speckle ? ours_speckled : ours_clean)
             .add(d, f->truth.pixel, o.match_px, f->light_centroid);
@@ -383,9 +391,14 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         const int b = bin_of(f->distance_m);
         ours_by_bin[b].add(d, f->truth.pixel, o.match_px);
         paper_by_bin[b].add(p, f->truth.pixel, o.match_px);
-        // No spot: laser off in both frames (ours), laser off (paper).
-        const auto ours_false_det = vision::detect_spot_difference(f->off2, f->off, ray);
+        // No spot: laser off in all three frames (ours), in both frames (two-frame variant: the
+        // later frame in the place of the laser-on one), laser off (paper).
+        const auto ours_false_det =
+            vision::detect_spot_difference3(f->off, f->off_mid, f->off2, ray);
         const bool ours_false = ours_false_det.has_value();
+        const bool ours2_false = vision::detect_spot_difference(f->off2, f->off, ray).has_value();
+        ++ours2_acc.no_spot_frames;
+        ours2_acc.false_detections += ours2_false;
         const bool paper_false = vision::detect_spot_paper(f->off, ray).has_value();
         ++ours_acc.no_spot_frames;
         ++paper_acc.no_spot_frames;
@@ -412,6 +425,8 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
              {"ours_uncertainty_px", d ? d->uncertainty_px : -1.0},
              {"paper_error_px", err(p)},
              {"ours_false", ours_false},
+             {"ours2_error_px", err(d2)},
+             {"ours2_false", ours2_false},
              {"ours_px", d ? nlohmann::json{d->pixel.x(), d->pixel.y()} : nlohmann::json()},
              {"true_px", {f->truth.pixel.x(), f->truth.pixel.y()}},
              {"ours_false_px",
@@ -445,6 +460,14 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
                       {"ours_false_detection_rate", acc.false_rate()}});
   }
   text << "(spots not visible from the camera, skipped: " << not_visible << ")\n";
+  std::snprintf(line, sizeof line,
+                "ours (off, on, off): %d of %d spots missed, %d false detections on %d frames "
+                "without a spot; two-frame variant (off, on) on the same frames: %d missed, %d "
+                "false\n",
+                ours_acc.visible - ours_acc.detected, ours_acc.visible, ours_acc.false_detections,
+                ours_acc.no_spot_frames, ours2_acc.visible - ours2_acc.detected,
+                ours2_acc.false_detections);
+  text << line;
   std::snprintf(
       line, sizeof line,
       "RMS error, clean spots: paper %.3f ours %.3f px; speckled: paper %.3f ours %.3f px "
@@ -463,6 +486,14 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   r.metric("paper_detection_rate", paper_acc.rate());
   r.metric("ours_false_detection_rate", ours_acc.false_rate());
   r.metric("paper_false_detection_rate", paper_acc.false_rate());
+  r.metric("ours2_detection_rate", ours2_acc.rate());
+  r.metric("ours2_false_detection_rate", ours2_acc.false_rate());
+  r.metric("ours2_rms_error_px", ours2_acc.rms());
+  r.metric("sweep_spots", ours_acc.visible);
+  r.metric("ours_missed", ours_acc.visible - ours_acc.detected);
+  r.metric("ours_false_detections", ours_acc.false_detections);
+  r.metric("ours2_missed", ours2_acc.visible - ours2_acc.detected);
+  r.metric("ours2_false_detections", ours2_acc.false_detections);
   r.metric("ours_rms_error_clean_px", ours_clean.rms());
   r.metric("ours_rms_error_speckled_px", ours_speckled.rms());
   r.metric("paper_rms_error_clean_px", paper_clean.rms());
@@ -488,6 +519,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   r.details["sweep_counts"] = {{"visible", ours_acc.visible},
                                {"not_visible_skipped", not_visible},
                                {"ours_wrong", ours_acc.wrong},
+                               {"ours2_wrong", ours2_acc.wrong},
                                {"paper_wrong", paper_acc.wrong}};
   r.text = text.str();
   return r.print(ctx);

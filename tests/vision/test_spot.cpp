@@ -26,7 +26,8 @@ struct Trial {
 
 // Random sub-pixel spot positions on fresh backgrounds; laser-on and laser-off frames differ in
 // their camera noise, as two real exposures do.
-Trial run_difference(const SpotStyle& style, int n, std::uint64_t seed, double noise = 2.0) {
+Trial run_difference(const SpotStyle& style, int n, std::uint64_t seed, double noise = 2.0,
+                     bool three_frames = false) {
   cv::RNG rng(seed);
   Trial t;
   double sum2 = 0.0, sum_u = 0.0;
@@ -37,7 +38,8 @@ Trial run_difference(const SpotStyle& style, int n, std::uint64_t seed, double n
     cv::Mat on_f = bg.clone();
     add_spot(on_f, cx, cy, style, rng);
     const cv::Mat on = expose(on_f, rng, noise), off = expose(bg, rng, noise);
-    const auto d = detect_spot_difference(on, off, {});
+    const auto d = three_frames ? detect_spot_difference3(off, on, expose(bg, rng, noise), {})
+                                : detect_spot_difference(on, off, {});
     ++t.n;
     if (!d) continue;
     ++t.detected;
@@ -230,6 +232,73 @@ TEST(DifferenceSpot, MovingEdgeIsNotASpotAndDoesNotHideOne) {
   const auto d = detect_spot_difference(expose(on_f, rng), expose(off_f, rng), {});
   ASSERT_TRUE(d);
   EXPECT_LT((d->pixel - Eigen::Vector2d(200.3, 150.6)).norm(), 0.3);
+}
+
+// Three frames (laser off, on, off) on a static scene: as accurate as the pair, and the faint
+// spot gains from the averaged laser-off reference.
+TEST(DifferenceSpot3, StaticSceneSpotsAreSubPixel) {
+  const Trial focused = run_difference({1.5, 150.0, 0.0, 0.25}, 30, 11, 2.0, true);
+  EXPECT_EQ(focused.detected, focused.n);
+  EXPECT_LT(focused.rms_px, 0.05) << "max " << focused.max_px;
+  const Trial faint = run_difference({5.0, 40.0, 0.0, 0.1}, 30, 12, 2.0, true);
+  EXPECT_EQ(faint.detected, faint.n);
+  EXPECT_LT(faint.rms_px, 0.15) << "max " << faint.max_px;
+  const Trial saturated = run_difference({2.5, 600.0, 0.0, 0.5}, 20, 14, 2.0, true);
+  EXPECT_EQ(saturated.detected, saturated.n);
+  EXPECT_LT(saturated.rms_px, 0.1) << "max " << saturated.max_px;
+}
+
+TEST(DifferenceSpot3, NoSpotInThreeLaserOffFrames) {
+  cv::RNG rng(25);
+  int false_detections = 0;
+  for (int i = 0; i < 40; ++i) {
+    const cv::Mat bg = textured_background(kSize, rng);
+    if (detect_spot_difference3(expose(bg, rng), expose(bg, rng), expose(bg, rng), {}))
+      ++false_detections;
+  }
+  EXPECT_EQ(false_detections, 0);
+}
+
+TEST(DifferenceSpot3, RejectsMismatchedFrames) {
+  const cv::Mat a(kSize, CV_8UC3, cv::Scalar::all(100));
+  const cv::Mat b(cv::Size(160, 120), CV_8UC3, cv::Scalar::all(100));
+  EXPECT_FALSE(detect_spot_difference3(a, a, b, {}));
+  EXPECT_FALSE(detect_spot_difference3(cv::Mat(), a, a, {}));
+}
+
+// A red sleeve walking right, 4 px a frame, over a background whose part behind it has the same
+// laser-weighted brightness (R + (G + B) / 2) as the sleeve: its leading edge turns red and
+// brighter, its trailing edge does not darken. One off/on pair cannot tell that from the laser
+// (the two-frame detector takes it, over the dimmer real spot); the second laser-off frame shows
+// the sleeve moving on, and the three-frame detector rejects it and finds the spot.
+TEST(DifferenceSpot3, RedObjectMovingOverMatchingBackgroundIsNotTheSpot) {
+  cv::RNG rng(43);
+  auto frame_with_sleeve = [&](int x) {
+    cv::Mat f(kSize, CV_32FC3, cv::Scalar(100, 100, 100));                           // ahead
+    f(cv::Rect(0, 0, 110, kSize.height)).setTo(cv::Scalar(90, 90, 180));             // behind
+    cv::rectangle(f, cv::Rect(x, 60, 12, 40), cv::Scalar(40, 40, 230), cv::FILLED);  // sleeve
+    return f;
+  };
+  const cv::Mat off_before = frame_with_sleeve(100), off_after = frame_with_sleeve(108);
+  cv::Mat on_f = frame_with_sleeve(104);
+  const cv::Mat no_spot = expose(on_f, rng);
+  const Eigen::Vector2d spot(220.3, 170.6);
+  add_spot(on_f, spot.x(), spot.y(), {1.3, 40.0, 0.0, 0.18}, rng);
+  const cv::Mat before = expose(off_before, rng), on = expose(on_f, rng),
+                after = expose(off_after, rng);
+
+  const auto pair = detect_spot_difference(on, before, {});
+  ASSERT_TRUE(pair);
+  EXPECT_GT((pair->pixel - spot).norm(), 50.0)
+      << "the pair found the spot at (" << pair->pixel.x() << ", " << pair->pixel.y()
+      << "): the scene no longer shows the two-frame limitation";
+  const auto triple = detect_spot_difference3(before, on, after, {});
+  ASSERT_TRUE(triple);
+  EXPECT_LT((triple->pixel - spot).norm(), 0.3)
+      << "found (" << triple->pixel.x() << ", " << triple->pixel.y() << ")";
+  // Without the laser, the same walk is no spot.
+  EXPECT_FALSE(detect_spot_difference3(before, no_spot, after, {}));
+  EXPECT_TRUE(detect_spot_difference(no_spot, before, {}));
 }
 
 TEST(PaperSpot, AutomaticSeedOnEpipolarBand) {

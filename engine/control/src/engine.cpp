@@ -65,48 +65,66 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
   if (!devices_.camera || !devices_.ldv) return Status(StatusCode::disconnected, "no camera/LDV");
   if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
   apply_pending_focus();
-  // Laser off, one frame; laser on, one frame; the difference leaves only the spot.
+  // Laser off, laser on, laser off again, one frame each (then the laser back on): the laser is
+  // in the middle frame only, while a person walking through the band changes between the two
+  // laser-off frames too (vision::detect_spot_difference3). One frame period more than an
+  // off/on pair.
   if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
   auto off = devices_.camera->grab();
   if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
   if (!off) return off.status();
   auto on = devices_.camera->grab();
+  if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+  auto off_after = devices_.camera->grab();
+  if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
   if (!on) return on.status();
+  if (!off_after) return off_after.status();
   last_on_ = on->image_bgr;
   vision::SpotSearchRegion region;
   region.epipolar = search.pixels;
   region.epipolar_half_width_px = 6.0;
-  auto det = vision::detect_spot_difference(on->image_bgr, off->image_bgr, region);
+  auto det =
+      vision::detect_spot_difference3(off->image_bgr, on->image_bgr, off_after->image_bgr, region);
   if (!det) {
     // Calibration error can put the spot outside the band: look at the whole image once.
-    det = vision::detect_spot_difference(on->image_bgr, off->image_bgr, {});
+    det = vision::detect_spot_difference3(off->image_bgr, on->image_bgr, off_after->image_bgr, {});
   }
   if (!det) {
     // A far spot at a short zoom holds only a few tens of grey levels x pixels, near the
-    // noise: average four more laser off/on pairs (noise / 2) and look along the band again,
-    // with the absolute peak floor lowered in proportion (it guards against one-grey-level
-    // changes of single frames, which the average smooths the same way).
+    // noise: four more laser on/off pairs continue the alternation (off, on, off, on, ..., off:
+    // five laser-on frames, each between two laser-off ones), the laser-off frames before and
+    // after the laser-on ones are averaged apart (noise / 2 in each) and the band is searched
+    // again, with the absolute peak floor lowered in proportion (it guards against
+    // one-grey-level changes of single frames, which the average smooths the same way).
     constexpr int kPairs = 4;
-    cv::Mat sum_on, sum_off;
+    cv::Mat sum_on, sum_before, sum_after;
     on->image_bgr.convertTo(sum_on, CV_32FC3);
-    off->image_bgr.convertTo(sum_off, CV_32FC3);
+    off->image_bgr.convertTo(sum_before, CV_32FC3);
+    off_after->image_bgr.convertTo(sum_after, CV_32FC3);
+    cv::Mat last_off = off_after->image_bgr;
+    int n_on = 1;
     for (int i = 0; i < kPairs; ++i) {
       if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
+      // The laser is on again here (turned back on after the last laser-off frame).
+      auto on_i = devices_.camera->grab();
       if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
       auto off_i = devices_.camera->grab();
       if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
-      auto on_i = devices_.camera->grab();
       if (!off_i || !on_i) break;
       cv::accumulate(on_i->image_bgr, sum_on);
-      cv::accumulate(off_i->image_bgr, sum_off);
+      cv::accumulate(last_off, sum_before);
+      cv::accumulate(off_i->image_bgr, sum_after);
+      last_off = off_i->image_bgr;
+      ++n_on;
     }
-    const double n = kPairs + 1;
-    cv::Mat mean_on, mean_off;
+    const double n = n_on;
+    cv::Mat mean_on, mean_before, mean_after;
     sum_on.convertTo(mean_on, CV_8UC3, 1.0 / n);
-    sum_off.convertTo(mean_off, CV_8UC3, 1.0 / n);
+    sum_before.convertTo(mean_before, CV_8UC3, 1.0 / n);
+    sum_after.convertTo(mean_after, CV_8UC3, 1.0 / n);
     vision::DifferenceSpotParams p;
     p.min_peak /= std::sqrt(n);
-    det = vision::detect_spot_difference(mean_on, mean_off, region, p);
+    det = vision::detect_spot_difference3(mean_before, mean_on, mean_after, region, p);
   }
   if (!det) return Status(StatusCode::device_error, "no laser spot found");
   return det->pixel;

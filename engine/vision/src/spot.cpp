@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <opencv2/imgproc.hpp>
 
 namespace ldv::vision {
@@ -244,25 +245,30 @@ std::optional<SpotDetection> detect_spot_paper(const cv::Mat& frame_bgr,
   return std::nullopt;
 }
 
-std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
-                                                    const cv::Mat& laser_off_bgr,
-                                                    const SpotSearchRegion& region,
-                                                    const DifferenceSpotParams& params) {
-  if (laser_on_bgr.empty() || laser_on_bgr.type() != CV_8UC3 ||
-      laser_off_bgr.size() != laser_on_bgr.size() || laser_off_bgr.type() != CV_8UC3)
-    return std::nullopt;
+namespace {
+
+// The laser's weighting of a BGR difference: mostly red (633 nm), but a bright spot saturates the
+// red channel and spills into green and blue, so those count at half weight.
+cv::Mat laser_weighted(const cv::Mat& diff_f3, cv::Mat* channels = nullptr) {
+  cv::Mat local[3];
+  cv::Mat* ch = channels ? channels : local;
+  cv::split(diff_f3, ch);
+  return ch[2] + 0.5f * (ch[0] + ch[1]);
+}
+
+// The difference detector on a laser-on frame and a laser-off reference (CV_32FC3: one frame,
+// or the mean of the frames either side). `off_change` (CV_32F, laser-weighted, may be empty) is
+// what changed between two laser-off frames: anything significant there under a candidate is
+// motion, not the laser.
+std::optional<SpotDetection> detect_in_difference(const cv::Mat& laser_on_bgr, const cv::Mat& on_f,
+                                                  const cv::Mat& off_f, const cv::Mat& off_change,
+                                                  const SpotSearchRegion& region,
+                                                  const DifferenceSpotParams& params) {
   const cv::Size size = laser_on_bgr.size();
   const cv::Rect image_rect(0, 0, size.width, size.height);
-
-  // Per-channel differences; the signal is mostly red (633 nm) but a bright spot saturates the
-  // red channel and spills into green and blue, so those count at half weight.
-  cv::Mat on_f, off_f;
-  laser_on_bgr.convertTo(on_f, CV_32FC3);
-  laser_off_bgr.convertTo(off_f, CV_32FC3);
-  cv::Mat diff = on_f - off_f;
+  const cv::Mat diff = on_f - off_f;
   cv::Mat ch[3];
-  cv::split(diff, ch);
-  cv::Mat signal = ch[2] + 0.5f * (ch[0] + ch[1]);
+  const cv::Mat signal = laser_weighted(diff, ch);
 
   const double sigma = std::max(robust_sigma(signal), 0.5);
   cv::Mat smooth;
@@ -273,6 +279,13 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
                             params.smooth_sigma_px, CV_64F);
   const double k_norm2 = cv::norm(k1, cv::NORM_L2SQR);
   const double sigma_smooth = sigma * k_norm2;  // ||k1 (x) k1||_2 = ||k1||_2^2
+
+  cv::Mat off_smooth;
+  double sigma_off_smooth = 0.0;
+  if (!off_change.empty()) {
+    cv::GaussianBlur(off_change, off_smooth, cv::Size(0, 0), params.smooth_sigma_px);
+    sigma_off_smooth = std::max(robust_sigma(off_change), 0.5) * k_norm2;
+  }
 
   const cv::Mat search = region.mask(size);
   const double min_peak = std::max(params.detect_sigma * sigma_smooth, params.min_peak);
@@ -314,14 +327,14 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
       const cv::Vec3f* d = diff.ptr<cv::Vec3f>(y);
       const float* sg = signal.ptr<float>(y);
       const cv::Vec3b* on_row = laser_on_bgr.ptr<cv::Vec3b>(y);
-      const cv::Vec3b* off_row = laser_off_bgr.ptr<cv::Vec3b>(y);
+      const cv::Vec3f* off_row = off_f.ptr<cv::Vec3f>(y);
       for (int x = comp_rect.x; x < comp_rect.br().x; ++x) {
         if (!m[x] || sg[x] <= 0.0f) continue;
-        const bool clipped_red = on_row[x][2] >= 250 && off_row[x][2] < 250;
+        const bool clipped_red = on_row[x][2] >= 250 && off_row[x][2] < 250.0f;
         // On a surface whose red is already clipped (a bright red poster) the laser cannot show
         // in red at all; only its crosstalk into green and blue does. Such a pixel is judged by
         // the brightening alone (the motion test below still rejects a moving edge).
-        const bool red_blind = off_row[x][2] >= 250 && d[x][0] > 0.0f && d[x][1] > 0.0f;
+        const bool red_blind = off_row[x][2] >= 250.0f && d[x][0] > 0.0f && d[x][1] > 0.0f;
         const bool red_gain = d[x][2] - std::max(d[x][0], d[x][1]) > 2.5 * sigma_red;
         total += sg[x];
         if (clipped_red || red_gain || red_blind) laser_like += sg[x];
@@ -351,6 +364,20 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
           if (m[x]) positive += sm[x];
       }
       if (negative > params.max_negative_fraction * positive) return std::nullopt;
+      // Three-frame test: the laser is only in the middle frame, so the two laser-off frames
+      // agree under a spot (up to noise); a moving object changes between them as well. This
+      // catches what the colour and darkening tests cannot: a red object whose change is
+      // red-positive and whose darkening falls outside the margin.
+      if (!off_smooth.empty()) {
+        double moved = 0.0;
+        const auto moved_level = static_cast<float>(3.0 * sigma_off_smooth);
+        for (int y = around.y; y < around.br().y; ++y) {
+          const float* sm = off_smooth.ptr<float>(y);
+          for (int x = around.x; x < around.br().x; ++x)
+            if (std::abs(sm[x]) > moved_level) moved += std::abs(sm[x]);
+        }
+        if (moved > params.max_off_change_fraction * positive) return std::nullopt;
+      }
     }
     if (mo.m00 <= 0.0) return std::nullopt;
 
@@ -427,6 +454,45 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
     remaining.at<std::uint8_t>(peak_at) = 0;
   }
   return std::nullopt;
+}
+
+bool same_bgr_frames(std::initializer_list<const cv::Mat*> frames) {
+  const cv::Mat& first = **frames.begin();
+  if (first.empty() || first.type() != CV_8UC3) return false;
+  for (const cv::Mat* f : frames)
+    if (f->size() != first.size() || f->type() != CV_8UC3) return false;
+  return true;
+}
+
+}  // namespace
+
+std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
+                                                    const cv::Mat& laser_off_bgr,
+                                                    const SpotSearchRegion& region,
+                                                    const DifferenceSpotParams& params) {
+  if (!same_bgr_frames({&laser_on_bgr, &laser_off_bgr})) return std::nullopt;
+  cv::Mat on_f, off_f;
+  laser_on_bgr.convertTo(on_f, CV_32FC3);
+  laser_off_bgr.convertTo(off_f, CV_32FC3);
+  return detect_in_difference(laser_on_bgr, on_f, off_f, cv::Mat(), region, params);
+}
+
+std::optional<SpotDetection> detect_spot_difference3(const cv::Mat& laser_off_before_bgr,
+                                                     const cv::Mat& laser_on_bgr,
+                                                     const cv::Mat& laser_off_after_bgr,
+                                                     const SpotSearchRegion& region,
+                                                     const DifferenceSpotParams& params) {
+  if (!same_bgr_frames({&laser_on_bgr, &laser_off_before_bgr, &laser_off_after_bgr}))
+    return std::nullopt;
+  cv::Mat on_f, before_f, after_f;
+  laser_on_bgr.convertTo(on_f, CV_32FC3);
+  laser_off_before_bgr.convertTo(before_f, CV_32FC3);
+  laser_off_after_bgr.convertTo(after_f, CV_32FC3);
+  // The reference is the mean of both laser-off frames (its noise is 1/sqrt(2) of one frame's);
+  // their difference is the motion evidence.
+  const cv::Mat off_f = 0.5f * (before_f + after_f);
+  const cv::Mat off_change = laser_weighted(after_f - before_f);
+  return detect_in_difference(laser_on_bgr, on_f, off_f, off_change, region, params);
 }
 
 void SpotBackground::update(const cv::Mat& frame_bgr) {

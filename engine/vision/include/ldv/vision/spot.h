@@ -72,8 +72,10 @@ struct DifferenceSpotParams {
   int max_area_px = 6000;  // a larger changed region is a scene change, not a spot
   double max_negative_fraction = 0.2;  // darkening around the region (motion) vs its signal
   int max_candidates = 4;              // peaks tried, brightest first, until one passes the tests
-  int centroid_iterations = 30;        // windowed-centroid fixed-point iterations
-  double window_scale = 1.5;           // Gaussian window sigma = scale x measured spot sigma
+  double max_off_change_fraction = 0.25;  // three frames: change between the two laser-off frames
+                                          // around the region (motion) vs its signal
+  int centroid_iterations = 30;           // windowed-centroid fixed-point iterations
+  double window_scale = 1.5;              // Gaussian window sigma = scale x measured spot sigma
 };
 
 // Laser-on frame minus laser-off frame (same camera pose, ideally consecutive frames).
@@ -81,6 +83,17 @@ std::optional<SpotDetection> detect_spot_difference(const cv::Mat& laser_on_bgr,
                                                     const cv::Mat& laser_off_bgr,
                                                     const SpotSearchRegion& region,
                                                     const DifferenceSpotParams& params = {});
+
+// Three frames: laser off, laser on, laser off again (consecutive, same camera pose). The laser is
+// only in the middle frame, while anything that moves (a person in a red shirt walking through the
+// band) changes between the two laser-off frames too: a candidate under such a change is rejected.
+// The laser-on frame is differenced against the mean of the two laser-off frames. Costs one frame
+// period more than the two-frame detector.
+std::optional<SpotDetection> detect_spot_difference3(const cv::Mat& laser_off_before_bgr,
+                                                     const cv::Mat& laser_on_bgr,
+                                                     const cv::Mat& laser_off_after_bgr,
+                                                     const SpotSearchRegion& region,
+                                                     const DifferenceSpotParams& params = {});
 
 // Running laser-off background for when the laser cannot be switched off every frame: an
 // exponential average of frames known to have no laser (or, with a slow rate, of all frames).
