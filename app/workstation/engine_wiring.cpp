@@ -1,7 +1,9 @@
 #include "engine_wiring.h"
 
+#include <cmath>
 #include <exception>
 #include <functional>
+#include <sstream>
 
 #include "ldv/ui/demo_link.h"
 
@@ -12,6 +14,7 @@
 #include "ldv/calib/calibration_file.h"
 #include "ldv/control/engine.h"
 #include "ldv/devices/clock.h"
+#include "ldv/devices/fault_injection.h"
 #include "ldv/sim/sim_devices.h"
 #include "ldv/sim/truth.h"
 #if __has_include("ldv/drivers/make_devices.h")
@@ -44,6 +47,48 @@ class EngineThreadLink final : public ui::EngineLink {
   std::shared_ptr<void> keep_alive_;   // drivers, emulators and the simulator behind them
   control::Engine engine_;             // declared last: stops before the devices go
 };
+
+// "DEVICE:KIND:START:DURATION" -> a fault event; "" on success, else what is wrong.
+std::string parse_fault(const std::string& spec, FaultEvent& e) {
+  std::vector<std::string> f;
+  std::stringstream in(spec);
+  for (std::string part; std::getline(in, part, ':');) f.push_back(part);
+  if (f.size() != 4) return "--fault '" + spec + "': expected DEVICE:KIND:START_S:DURATION_S";
+  bool device = false, kind = false;
+  for (auto d : {FaultDevice::camera, FaultDevice::ptu, FaultDevice::ldv, FaultDevice::velocity})
+    if (f[0] == to_string(d)) e.device = d, device = true;
+  if (!device) return "--fault '" + spec + "': unknown device '" + f[0] + "'";
+  for (auto k : fault_kinds_for(e.device))
+    if (f[1] == to_string(k)) e.kind = k, kind = true;
+  if (!kind) return "--fault '" + spec + "': '" + f[1] + "' is not a fault of " + f[0];
+  try {
+    std::size_t n1 = 0, n2 = 0;
+    e.start_s = std::stod(f[2], &n1);
+    e.duration_s = std::stod(f[3], &n2);
+    if (n1 != f[2].size() || n2 != f[3].size() || !(e.start_s >= 0) || !(e.duration_s > 0) ||
+        !std::isfinite(e.start_s) || !std::isfinite(e.duration_s))
+      throw std::invalid_argument("range");
+  } catch (const std::exception&) {
+    return "--fault '" + spec + "': START_S >= 0 and DURATION_S > 0 must be numbers";
+  }
+  return {};
+}
+
+// The devices behind fault-injecting wrappers when faults were asked for.
+Result<DeviceSet> maybe_with_faults(const EngineOptions& options, DeviceSet devices) {
+  if (options.faults.empty()) return devices;
+  std::vector<FaultEvent> plan;
+  for (const auto& spec : options.faults) {
+    FaultEvent e;
+    if (auto error = parse_fault(spec, e); !error.empty())
+      return Status(StatusCode::invalid_argument, error);
+    plan.push_back(e);
+  }
+  // The plan starts at the devices' current time, so START_S counts from start-up.
+  const double now = devices.clock->now_s();
+  for (auto& e : plan) e.start_s += now;
+  return with_faults(devices, std::make_shared<FaultInjector>(devices.clock, std::move(plan)));
+}
 
 Result<geom::RigCalibration> calibration_for(const EngineOptions& options,
                                              const std::shared_ptr<sim::World>& world) {
@@ -84,7 +129,10 @@ std::string start_configured_engine(const EngineOptions& options, EngineHandle& 
                   ", camera " + endpoint(r->camera_driver) + ", LDV " + endpoint(r->ldv_driver) +
                   (world ? "; world " + config->scene : std::string()) +
                   "; calibration: " + calibration->source + ")";
-  h.link = std::make_unique<EngineThreadLink>(world, r->devices, std::move(*calibration), r);
+  auto devices = maybe_with_faults(options, r->devices);
+  if (!devices) return devices.status().to_string();
+  h.link =
+      std::make_unique<EngineThreadLink>(world, std::move(*devices), std::move(*calibration), r);
   return {};
 }
 #endif
@@ -111,13 +159,24 @@ std::string start_real_engine(const EngineOptions& options, EngineHandle& h) {
     if (!loaded) return loaded.status().to_string();
     geom::RigCalibration calibration = std::move(*loaded);
     h.description = "engine on " + options.scene + " (calibration: " + calibration.source + ")";
-    h.link = std::make_unique<EngineThreadLink>(world, std::move(devices), std::move(calibration));
+    auto faulty = maybe_with_faults(options, std::move(devices));
+    if (!faulty) return faulty.status().to_string();
+    h.link = std::make_unique<EngineThreadLink>(world, std::move(*faulty), std::move(calibration));
     return {};
   } catch (const std::exception& e) {
     return std::string("cannot start the engine: ") + e.what();
   }
 }
 #endif
+
+// No engine: the operator sees why (status bar, live view, event log) and commands go nowhere.
+// Not the demo link: fabricated pictures after a bad --scene or --calibration would look like a
+// working rig.
+class NoEngineLink final : public ui::EngineLink {
+ public:
+  control::SnapshotPtr latest() override { return nullptr; }
+  void push(control::Command) override {}
+};
 
 }  // namespace
 
@@ -127,7 +186,9 @@ EngineHandle start_engine(const EngineOptions& options) {
 #ifdef LDV_WORKSTATION_HAS_ENGINE
     h.error = start_real_engine(options, h);
     if (h.error.empty()) return h;
-    h.error += "; starting the demo link instead";
+    h.link = std::make_unique<NoEngineLink>();
+    h.description = "no engine";
+    return h;
 #else
     h.error = "the engine (ldv_control) is not part of this build; starting the demo link instead";
 #endif

@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ldv/ui/engine_link.h"
 
@@ -20,6 +21,10 @@ struct EngineOptions {
   bool demo = false;         // use the demo link instead of the engine
   bool lockstep = false;     // demo only: one engine tick per UI frame (scripted tests)
   bool real_time = true;
+  // Injected device faults, "DEVICE:KIND:START_S:DURATION_S" in device time (devices: camera, ptu,
+  // ldv, velocity; kinds: ldv/devices/fault_injection.h, e.g. "ldv:disconnect:1:3"), wrapped
+  // around whichever devices run: for trying out and testing how the UI shows device trouble.
+  std::vector<std::string> faults;
 };
 
 struct EngineHandle {

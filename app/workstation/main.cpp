@@ -4,8 +4,10 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 #include <imgui.h>
+#include <imgui_internal.h>  // the window list, for --stats-json's layout record
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,7 +29,9 @@ struct Options {
   std::string script;
   int frames = 0;  // 0: until the window closes
   std::string screenshot_dir = "screenshots";
-  std::string ini;  // imgui.ini path; default: user config dir (none while a script plays)
+  // imgui.ini: "user" ($XDG_CONFIG_HOME or ~/.config, /ldv-workstation/imgui.ini, created if
+  // missing), "none", or a path. Default: "user", but "none" while a script plays (fixed layout).
+  std::string ini;
   std::string stats_json;
   double max_fps = 60.0;
   int width = 1280, height = 800;
@@ -91,8 +95,13 @@ int run(const Options& o) {
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGuiIO& io = ImGui::GetIO();
-  // The layout persists in the user's config dir; a scripted run uses a fixed layout instead.
-  const std::string ini = !o.ini.empty() ? o.ini : (script ? std::string() : default_ini_path());
+  // The layout persists in the user's config dir; a scripted run uses a fixed layout instead
+  // unless --ini says otherwise. ImGui reads the file at the first frame and writes it every few
+  // seconds of changes and at shutdown.
+  const std::string ini_choice = !o.ini.empty() ? o.ini : (script ? "none" : "user");
+  const std::string ini = ini_choice == "none"   ? std::string()
+                          : ini_choice == "user" ? default_ini_path()
+                                                 : ini_choice;
   io.IniFilename = ini.empty() ? nullptr : ini.c_str();
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForOpenGL(window, true);
@@ -105,6 +114,14 @@ int run(const Options& o) {
 
   int frame = 0;
   int exit_code = 0;
+  // What the operator saw go wrong (for --stats-json): frames with a device not "ok", the
+  // distinct device states, and the engine log's errors.
+  int device_fault_frames = 0;
+  std::vector<std::string> device_states_seen, log_errors_seen;
+  auto remember = [](std::vector<std::string>& list, const std::string& text) {
+    if (list.size() < 20 && std::find(list.begin(), list.end(), text) == list.end())
+      list.push_back(text);
+  };
   bool quit = false;
   const double frame_budget_s = o.max_fps > 0 ? 1.0 / o.max_fps : 0.0;
   while (!glfwWindowShouldClose(window) && !quit && (o.frames <= 0 || frame < o.frames)) {
@@ -114,6 +131,18 @@ int run(const Options& o) {
     ImGui_ImplGlfw_NewFrame();
     if (engine.on_frame) engine.on_frame();
     const ldv::control::SnapshotPtr snap = engine.link ? engine.link->latest() : nullptr;
+    if (snap) {
+      const auto& d = snap->devices;
+      bool fault = false;
+      for (const auto* st : {&d.camera_status, &d.ptu_status, &d.ldv_status, &d.audio_status})
+        if (!st->empty() && *st != "ok") {
+          fault = true;
+          remember(device_states_seen, *st);
+        }
+      device_fault_frames += fault;
+      for (const auto& line : snap->log)
+        if (line.level == "error") remember(log_errors_seen, line.text);
+    }
     if (script) {
       std::vector<std::string> errors;
       script->inject_input(frame, io, ws.state().view, snap.get(), errors);
@@ -170,6 +199,19 @@ int run(const Options& o) {
                      {"frame_texture_creations", ws.frame_texture().creations()},
                      {"frame_texture_uploads", ws.frame_texture().uploads()}};
     if (const auto& s = ws.drawn_snapshot()) j["engine_ticks_per_s"] = s->engine_ticks_per_s;
+    j["engine_error"] = engine.error;
+    j["ini"] = ini;
+    j["notices"] = nlohmann::json::array();
+    for (const auto& n : ws.state().notices) j["notices"].push_back(n.text);
+    j["device_fault_frames"] = device_fault_frames;
+    j["device_states_seen"] = device_states_seen;
+    j["log_errors_seen"] = log_errors_seen;
+    // Top-level windows as drawn in the last frame (pos and size, screen pixels).
+    nlohmann::json windows = nlohmann::json::object();
+    for (const ImGuiWindow* w : ImGui::GetCurrentContext()->Windows)
+      if (!(w->Flags & (ImGuiWindowFlags_ChildWindow | ImGuiWindowFlags_Tooltip)) && w->Active)
+        windows[w->Name] = {w->Pos.x, w->Pos.y, w->Size.x, w->Size.y};
+    j["windows"] = windows;
     std::ofstream(o.stats_json) << j.dump(2) << "\n";
   }
   ImGui_ImplOpenGL3_Shutdown();
@@ -194,6 +236,9 @@ int main(int argc, char** argv) {
                  "drivers and emulators on the simulated scene; docs/devices.md)")
       ->check(CLI::ExistingFile);
   app.add_option("--calibration", o.engine.calibration, "Rig calibration file");
+  app.add_option("--fault", o.engine.faults,
+                 "Inject a device fault DEVICE:KIND:START_S:DURATION_S (device time from start-up; "
+                 "e.g. ldv:disconnect:1:3; repeatable; ldv/devices/fault_injection.h)");
   app.add_flag("--demo", o.engine.demo, "Use the demo link (fabricated snapshots), no engine");
   app.add_flag("--lockstep", o.engine.lockstep, "Demo link: one tick per UI frame (deterministic)");
   app.add_option("--script", o.script, "Scripted operator actions (see ui/include/ldv/ui/script.h)")
@@ -201,7 +246,9 @@ int main(int argc, char** argv) {
   app.add_option("--frames", o.frames, "Stop after N frames (0: run until closed)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--screenshot-dir", o.screenshot_dir, "Folder for script screenshots");
-  app.add_option("--ini", o.ini, "Window layout file (default: user config dir)");
+  app.add_option("--ini", o.ini,
+                 "Window layout file: 'user' ($XDG_CONFIG_HOME/ldv-workstation/imgui.ini, the "
+                 "default without --script), 'none' (the default with --script), or a path");
   app.add_option("--stats-json", o.stats_json, "Write frame-time statistics here on exit");
   app.add_option("--max-fps", o.max_fps, "Frame-rate cap (0: none)")->check(CLI::NonNegativeNumber);
   app.add_option("--width", o.width, "Window width")->check(CLI::PositiveNumber);

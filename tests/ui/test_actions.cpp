@@ -51,6 +51,27 @@ TEST(Actions, UiActionsPushNothingEngineActionsPushOneCommand) {
   EXPECT_EQ(std::get<control::StartRecording>(link.pushed[2]).path_stem, "recordings/take");
 }
 
+TEST(Actions, EveryEngineIndependentActionHasAShortcutAndHelpTogglesTheWindow) {
+  // The help window lists action_table(); the common actions must have keys.
+  for (Action a :
+       {Action::mode_surface, Action::mode_seed, Action::mode_no_go, Action::toggle_automatic,
+        Action::focus_fast, Action::toggle_laser, Action::toggle_record, Action::view_reset,
+        Action::wizard_start, Action::toggle_help}) {
+    EXPECT_NE(info(a).key, 0) << info(a).name;
+    EXPECT_STRNE(info(a).key_label, "") << info(a).name;
+  }
+  EXPECT_EQ(key_by_name("H"), info(Action::toggle_help).key);
+  control::Snapshot snap;
+  UiState ui;
+  RecordingLink link;
+  EXPECT_FALSE(ui.show_help);
+  perform(Action::toggle_help, snap, ui, link);
+  EXPECT_TRUE(ui.show_help);
+  perform(Action::toggle_help, snap, ui, link);
+  EXPECT_FALSE(ui.show_help);
+  EXPECT_TRUE(link.pushed.empty());
+}
+
 TEST(FrameStats, MedianAndP95AreNearestRank) {
   FrameStats st(100);
   for (int i = 1; i <= 20; ++i) st.add_frame_ms(i);

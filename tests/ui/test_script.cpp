@@ -73,6 +73,40 @@ TEST(Script, ClickBecomesMouseEventsAtTheViewMapping) {
   EXPECT_EQ(key_f, (std::vector<bool>{false, false, false, false, true, false, false}));
 }
 
+TEST(Script, DragScreenUsesWindowPixelsNotTheViewMapping) {
+  std::string error;
+  auto steps = parse_script("0 drag_screen 1000 9 700 129\n", &error);
+  ASSERT_TRUE(steps) << error;
+  ScriptPlayer player(*steps);
+  ViewTransform view;  // zoomed and offset: must not matter for window pixels
+  view.set_canvas({100, 50}, {400, 300});
+  view.set_image(960, 540);
+  view.zoom_about({300, 200}, 3.0);
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  std::vector<std::string> errors;
+  std::vector<float> xs, ys;
+  std::vector<bool> down;
+  for (int f = 0; f < 10; ++f) {
+    player.inject_input(f, io, view, nullptr, errors);
+    xs.push_back(io.MousePos.x);
+    ys.push_back(io.MousePos.y);
+    down.push_back(io.MouseDown[0]);
+  }
+  ImGui::DestroyContext();
+  EXPECT_TRUE(errors.empty());
+  // Hover at the start, press there, move in 6 steps to the end, release at the end.
+  EXPECT_FLOAT_EQ(xs[0], 1000.0f);
+  EXPECT_FLOAT_EQ(ys[0], 9.0f);
+  EXPECT_FLOAT_EQ(xs[1], 1000.0f);
+  EXPECT_FLOAT_EQ(xs[4], 850.0f);
+  EXPECT_FLOAT_EQ(ys[4], 69.0f);
+  EXPECT_FLOAT_EQ(xs[9], 700.0f);
+  EXPECT_FLOAT_EQ(ys[9], 129.0f);
+  EXPECT_EQ(down,
+            (std::vector<bool>{false, true, true, true, true, true, true, true, false, false}));
+}
+
 TEST(Script, UnknownCandidateIsReported) {
   std::string error;
   auto steps = parse_script("0 click_candidate L7\n", &error);

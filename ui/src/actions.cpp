@@ -52,6 +52,8 @@ constexpr std::array kActions{
     ActionInfo{Action::wizard_abort, "wizard_abort", 0, "", "Calibration: abort"},
     ActionInfo{Action::wizard_save, "wizard_save", 0, "", "Calibration: save to file"},
     ActionInfo{Action::wizard_load, "wizard_load", 0, "", "Calibration: load from file"},
+    ActionInfo{Action::toggle_help, "toggle_help", GLFW_KEY_H, "H",
+               "Help: this list of shortcuts on/off"},
 };
 
 control::Wizard wizard(control::WizardAction a, const UiState& ui) {
@@ -147,6 +149,7 @@ void perform(Action action, const control::Snapshot& snap, UiState& ui, EngineLi
     case Action::wizard_abort: link.push(wizard(WizardAction::abort, ui)); return;
     case Action::wizard_save: link.push(wizard(WizardAction::save, ui)); return;
     case Action::wizard_load: link.push(wizard(WizardAction::load, ui)); return;
+    case Action::toggle_help: ui.show_help = !ui.show_help; return;
   }
 }
 

@@ -22,7 +22,8 @@ struct VerbSpec {
 constexpr VerbSpec kVerbs[] = {{"click", 2, true},       {"drag", 4, true},
                                {"wheel", 3, true},       {"click_candidate", 1, false},
                                {"key", 1, false},        {"action", 1, false},
-                               {"screenshot", 1, false}, {"quit", 0, false}};
+                               {"screenshot", 1, false}, {"quit", 0, false},
+                               {"drag_screen", 4, true}};
 
 const VerbSpec* find_verb(std::string_view name) {
   for (const auto& v : kVerbs)
@@ -32,7 +33,7 @@ const VerbSpec* find_verb(std::string_view name) {
 
 bool is_input(const std::string& verb) {
   return verb == "click" || verb == "drag" || verb == "wheel" || verb == "click_candidate" ||
-         verb == "key";
+         verb == "key" || verb == "drag_screen";
 }
 
 bool parse_double(const std::string& s, double* out) {
@@ -139,9 +140,10 @@ void ScriptPlayer::inject_input(int frame, ImGuiIO& io, const ViewTransform& vie
       else
         errors.push_back("script line " + std::to_string(s.line) + ": no candidate '" + s.args[0] +
                          "' in the snapshot");
-    } else if (s.verb == "drag") {
-      const Vec2 a = view.to_screen({num(s, 0), num(s, 1)});
-      const Vec2 b = view.to_screen({num(s, 2), num(s, 3)});
+    } else if (s.verb == "drag" || s.verb == "drag_screen") {
+      const bool image = s.verb == "drag";
+      const Vec2 a = image ? view.to_screen({num(s, 0), num(s, 1)}) : Vec2{num(s, 0), num(s, 1)};
+      const Vec2 b = image ? view.to_screen({num(s, 2), num(s, 3)}) : Vec2{num(s, 2), num(s, 3)};
       mouse_.push_back({frame, a, false, 0});
       constexpr int kSteps = 6;
       for (int i = 0; i <= kSteps; ++i) {

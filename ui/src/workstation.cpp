@@ -53,6 +53,7 @@ void Workstation::draw(const control::SnapshotPtr& snap, EngineLink& link, doubl
   draw_audio_panel(c);
   draw_mission_panel(c);
   draw_calibration_panel(c);
+  draw_help_window(c);
   draw_status_bar(c, display.x > 0 ? display.x : layout_.width,
                   display.y > 0 ? display.y : layout_.height);
   handle_shortcuts(s, link);

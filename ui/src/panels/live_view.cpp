@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "panels/panel_context.h"
 
@@ -254,9 +255,12 @@ void draw_live_view(PanelContext& c) {
                                  static_cast<double>(c.frame.height())})));
     draw_overlays(c, dl);
   } else {
-    const char* msg = c.have_engine ? "waiting for the first camera frame..."
-                                    : "no engine: see the status bar and the event log";
-    dl->AddText(ImVec2(origin.x + 20, origin.y + 20), IM_COL32(230, 200, 80, 255), msg);
+    // Without an engine, say why (the first notice is the engine's start error).
+    std::string msg = c.have_engine ? "waiting for the first camera frame..."
+                                    : "engine not running: see the status bar and the event log";
+    if (!c.have_engine && !c.ui.notices.empty()) msg += "\n\n" + c.ui.notices.front().text;
+    dl->AddText(ImGui::GetFont(), ImGui::GetFontSize(), ImVec2(origin.x + 20, origin.y + 20),
+                IM_COL32(230, 200, 80, 255), msg.c_str(), nullptr, avail.x - 40);
   }
   dl->PopClipRect();
   handle_mouse(c, hovered);

@@ -37,6 +37,7 @@ void draw_audio_panel(PanelContext& c);
 void draw_mission_panel(PanelContext& c);
 void draw_calibration_panel(PanelContext& c);
 void draw_status_bar(PanelContext& c, float screen_w, float screen_h);
+void draw_help_window(PanelContext& c);
 
 // Shared small helpers (panels/widgets.cpp).
 ImU32 to_u32(style::Rgb c, int alpha = 255);

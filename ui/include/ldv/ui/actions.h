@@ -42,6 +42,7 @@ enum class Action {
   wizard_abort,
   wizard_save,
   wizard_load,
+  toggle_help,
 };
 
 struct ActionInfo {

@@ -4,6 +4,7 @@
 // Verbs: click X Y | drag X0 Y0 X1 Y1 | wheel X Y STEPS   (camera-image pixels; the player turns
 //        them into mouse events at the live view's current zoom and pan, so the UI's own click
 //        handling runs)
+//        drag_screen X0 Y0 X1 Y1 (window pixels: drag a window's title bar, a splitter, ...)
 //        click_candidate LABEL (click where the latest snapshot says candidate LABEL is)
 //        key NAME (a shortcut key: F, A, 1, ESC, F1, ...) | action NAME (actions.h)
 //        screenshot NAME | quit

@@ -47,6 +47,7 @@ struct UiState {
   std::array<char, 256> record_stem{"recordings/take"};
   std::array<char, 256> calibration_path{"calibration.json"};
   bool log_autoscroll = true;
+  bool show_help = false;  // the shortcut list (H)
 
   // UI-side errors (screenshot or file writes, script problems), shown in the status bar.
   std::vector<UiNotice> notices;
