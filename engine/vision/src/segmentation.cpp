@@ -5,6 +5,13 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <opencv2/core/hal/intrin.hpp>
+#if defined(__GNUC__) && defined(__x86_64__)
+#include <immintrin.h>
+#define LDV_VISION_AVX2_KERNEL 1
+#else
+#define LDV_VISION_AVX2_KERNEL 0
+#endif
 #include <opencv2/imgproc.hpp>
 #include <unordered_map>
 #include <unordered_set>
@@ -157,14 +164,158 @@ cv::Mat lab_float(const cv::Mat& bgr) {
   return out;
 }
 
+// Flat-kernel sums over one mean-shift window: the pixels of rows y0..y1, columns x0..x1 whose
+// colour lies within the colour radius of c (count, position sums, colour sums).
+struct WindowSums {
+  float n = 0.f, sx = 0.f, sy = 0.f, s0 = 0.f, s1 = 0.f, s2 = 0.f;
+};
+// Planar Lab image: plane[c][y * stride + x], each row padded on the right by at least 8 floats
+// so a full vector load from any column stays inside the buffer.
+struct LabPlanes {
+  const float* plane[3];
+  std::size_t stride;
+};
+using WindowKernel = WindowSums (*)(const LabPlanes&, int x0, int x1, int y0, int y1,
+                                    const float c[3], float hr2);
+
+// Four pixels at a time with OpenCV's 128-bit universal intrinsics (SSE2 / NEON: the baseline of
+// every build); lanes past the window's right edge are masked off.
+WindowSums window_sums_128(const LabPlanes& lab, int x0, int x1, int y0, int y1, const float c[3],
+                           float hr2) {
+  WindowSums w;
+#if CV_SIMD128
+  const cv::v_float32x4 v_hr2 = cv::v_setall_f32(hr2), v_one = cv::v_setall_f32(1.0f),
+                        v_zero = cv::v_setzero_f32(), v_iota(0.0f, 1.0f, 2.0f, 3.0f);
+  const cv::v_float32x4 v_c0 = cv::v_setall_f32(c[0]), v_c1 = cv::v_setall_f32(c[1]),
+                        v_c2 = cv::v_setall_f32(c[2]),
+                        v_x1 = cv::v_setall_f32(static_cast<float>(x1));
+  cv::v_float32x4 a_n = v_zero, a_x = v_zero, a_y = v_zero, a0 = v_zero, a1 = v_zero, a2 = v_zero;
+  for (int qy = y0; qy <= y1; ++qy) {
+    const std::size_t row = static_cast<std::size_t>(qy) * lab.stride;
+    const cv::v_float32x4 v_qy = cv::v_setall_f32(static_cast<float>(qy));
+    for (int qx = x0; qx <= x1; qx += 4) {
+      const cv::v_float32x4 q0 = cv::v_load(lab.plane[0] + row + qx);
+      const cv::v_float32x4 q1 = cv::v_load(lab.plane[1] + row + qx);
+      const cv::v_float32x4 q2 = cv::v_load(lab.plane[2] + row + qx);
+      const cv::v_float32x4 d0 = q0 - v_c0, d1 = q1 - v_c1, d2 = q2 - v_c2;
+      const cv::v_float32x4 lane = v_iota + cv::v_setall_f32(static_cast<float>(qx));
+      const cv::v_float32x4 in =
+          cv::v_select((d0 * d0 + d1 * d1 + d2 * d2 <= v_hr2) & (lane <= v_x1), v_one, v_zero);
+      a_n += in;
+      a_x += in * lane;
+      a_y += in * v_qy;
+      a0 += in * q0;
+      a1 += in * q1;
+      a2 += in * q2;
+    }
+  }
+  w.n = cv::v_reduce_sum(a_n);
+  w.sx = cv::v_reduce_sum(a_x);
+  w.sy = cv::v_reduce_sum(a_y);
+  w.s0 = cv::v_reduce_sum(a0);
+  w.s1 = cv::v_reduce_sum(a1);
+  w.s2 = cv::v_reduce_sum(a2);
+#else
+  for (int qy = y0; qy <= y1; ++qy) {
+    const std::size_t row = static_cast<std::size_t>(qy) * lab.stride;
+    for (int qx = x0; qx <= x1; ++qx) {
+      const float q0 = lab.plane[0][row + qx], q1 = lab.plane[1][row + qx],
+                  q2 = lab.plane[2][row + qx];
+      const float d0 = q0 - c[0], d1 = q1 - c[1], d2 = q2 - c[2];
+      const float in = d0 * d0 + d1 * d1 + d2 * d2 <= hr2 ? 1.f : 0.f;
+      w.n += in;
+      w.sx += in * static_cast<float>(qx);
+      w.sy += in * static_cast<float>(qy);
+      w.s0 += in * q0;
+      w.s1 += in * q1;
+      w.s2 += in * q2;
+    }
+  }
+#endif
+  return w;
+}
+
+#if LDV_VISION_AVX2_KERNEL
+__attribute__((target("avx2"))) inline float hsum256(__m256 v) {
+  __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+  s = _mm_add_ss(s, _mm_shuffle_ps(s, s, 0x55));
+  return _mm_cvtss_f32(s);
+}
+
+// Eight pixels at a time (AVX2, chosen at run time when the CPU has it): a 7-pixel window row
+// (spatial radius 3) is one vector instead of two.
+__attribute__((target("avx2"))) WindowSums window_sums_avx2(const LabPlanes& lab, int x0, int x1,
+                                                            int y0, int y1, const float c[3],
+                                                            float hr2) {
+  const __m256 v_hr2 = _mm256_set1_ps(hr2), v_one = _mm256_set1_ps(1.0f);
+  const __m256 v_iota = _mm256_setr_ps(0.f, 1.f, 2.f, 3.f, 4.f, 5.f, 6.f, 7.f);
+  const __m256 v_c0 = _mm256_set1_ps(c[0]), v_c1 = _mm256_set1_ps(c[1]),
+               v_c2 = _mm256_set1_ps(c[2]), v_x1 = _mm256_set1_ps(static_cast<float>(x1));
+  __m256 a_n = _mm256_setzero_ps(), a_x = a_n, a_y = a_n, a0 = a_n, a1 = a_n, a2 = a_n;
+  for (int qy = y0; qy <= y1; ++qy) {
+    const std::size_t row = static_cast<std::size_t>(qy) * lab.stride;
+    const __m256 v_qy = _mm256_set1_ps(static_cast<float>(qy));
+    for (int qx = x0; qx <= x1; qx += 8) {
+      const __m256 q0 = _mm256_loadu_ps(lab.plane[0] + row + qx);
+      const __m256 q1 = _mm256_loadu_ps(lab.plane[1] + row + qx);
+      const __m256 q2 = _mm256_loadu_ps(lab.plane[2] + row + qx);
+      const __m256 d0 = _mm256_sub_ps(q0, v_c0), d1 = _mm256_sub_ps(q1, v_c1),
+                   d2 = _mm256_sub_ps(q2, v_c2);
+      const __m256 dist = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d0, d0), _mm256_mul_ps(d1, d1)),
+                                        _mm256_mul_ps(d2, d2));
+      const __m256 lane = _mm256_add_ps(v_iota, _mm256_set1_ps(static_cast<float>(qx)));
+      const __m256 inside = _mm256_and_ps(_mm256_cmp_ps(dist, v_hr2, _CMP_LE_OQ),
+                                          _mm256_cmp_ps(lane, v_x1, _CMP_LE_OQ));
+      const __m256 in = _mm256_and_ps(inside, v_one);
+      a_n = _mm256_add_ps(a_n, in);
+      a_x = _mm256_add_ps(a_x, _mm256_mul_ps(in, lane));
+      a_y = _mm256_add_ps(a_y, _mm256_mul_ps(in, v_qy));
+      a0 = _mm256_add_ps(a0, _mm256_mul_ps(in, q0));
+      a1 = _mm256_add_ps(a1, _mm256_mul_ps(in, q1));
+      a2 = _mm256_add_ps(a2, _mm256_mul_ps(in, q2));
+    }
+  }
+  WindowSums w;
+  w.n = hsum256(a_n);
+  w.sx = hsum256(a_x);
+  w.sy = hsum256(a_y);
+  w.s0 = hsum256(a0);
+  w.s1 = hsum256(a1);
+  w.s2 = hsum256(a2);
+  return w;
+}
+#endif
+
+WindowKernel pick_window_kernel() {
+#if LDV_VISION_AVX2_KERNEL
+  if (__builtin_cpu_supports("avx2")) return &window_sums_avx2;
+#endif
+  return &window_sums_128;
+}
+
 // Joint spatial-range mean shift with flat kernels on a CV_32FC3 image, parallel over rows.
+//
+// The image is first copied into three planes (L, a, b), so a window row is contiguous in each
+// plane and is summed several pixels at a time (window_sums_*). The interleaved layout kept the
+// compiler from vectorising, and the scalar loop was the largest stage of segment_fast.
 cv::Mat mean_shift_filter(const cv::Mat& lab, int hs, double hr, int iterations, int threads) {
+  CV_Assert(lab.type() == CV_32FC3);
+  const int w = lab.cols, h = lab.rows;
   cv::Mat out(lab.size(), CV_32FC3);
   const float hr2 = static_cast<float>(hr * hr);
-  const int w = lab.cols, h = lab.rows;
-  CV_Assert(lab.type() == CV_32FC3);
-  const float* base = lab.ptr<float>(0);
-  const std::size_t stride = lab.step1();  // floats per row
+  const std::size_t stride = static_cast<std::size_t>(w) + 8;
+  const std::size_t plane_size = stride * static_cast<std::size_t>(h);
+  std::vector<float> planes(3 * plane_size, 0.0f);
+  for (int y = 0; y < h; ++y) {
+    const cv::Vec3f* in = lab.ptr<cv::Vec3f>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * stride;
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) planes[c * plane_size + row + x] = in[x][c];
+  }
+  const LabPlanes lp{{planes.data(), planes.data() + plane_size, planes.data() + 2 * plane_size},
+                     stride};
+  static const WindowKernel kernel = pick_window_kernel();
   cv::parallel_for_(
       cv::Range(0, h),
       [&](const cv::Range& rows) {
@@ -172,47 +323,29 @@ cv::Mat mean_shift_filter(const cv::Mat& lab, int hs, double hr, int iterations,
           cv::Vec3f* o = out.ptr<cv::Vec3f>(y);
           for (int x = 0; x < w; ++x) {
             float cx = static_cast<float>(x), cy = static_cast<float>(y);
-            const float* start = base + static_cast<std::size_t>(y) * stride + 3 * x;
-            float c0 = start[0], c1 = start[1], c2 = start[2];
+            const std::size_t at = static_cast<std::size_t>(y) * stride + x;
+            float c[3] = {lp.plane[0][at], lp.plane[1][at], lp.plane[2][at]};
             for (int it = 0; it < iterations; ++it) {
               // cx, cy stay inside the image (means of pixel positions): +0.5 rounds them.
               const int ix = static_cast<int>(cx + 0.5f), iy = static_cast<int>(cy + 0.5f);
               const int x0 = std::max(0, ix - hs), x1 = std::min(w - 1, ix + hs);
               const int y0 = std::max(0, iy - hs), y1 = std::min(h - 1, iy + hs);
-              // Branch-free flat-kernel sums over raw floats (the compiler vectorises them;
-              // cv::Vec3f arithmetic with a branch per pixel was most of segment_fast's time).
-              float sx = 0.f, sy = 0.f, n = 0.f, s0 = 0.f, s1 = 0.f, s2 = 0.f;
-              for (int qy = y0; qy <= y1; ++qy) {
-                const float* row = base + static_cast<std::size_t>(qy) * stride;
-                float row_n = 0.f;
-                for (int qx = x0; qx <= x1; ++qx) {
-                  const float* q = row + 3 * qx;
-                  const float d0 = q[0] - c0, d1 = q[1] - c1, d2 = q[2] - c2;
-                  const float in = d0 * d0 + d1 * d1 + d2 * d2 <= hr2 ? 1.f : 0.f;
-                  row_n += in;
-                  sx += in * static_cast<float>(qx);
-                  s0 += in * q[0];
-                  s1 += in * q[1];
-                  s2 += in * q[2];
-                }
-                n += row_n;
-                sy += row_n * static_cast<float>(qy);
-              }
-              if (n <= 0.f) break;
-              const float inv = 1.f / n;
-              const float nx = sx * inv, ny = sy * inv;
-              const float n0 = s0 * inv, n1 = s1 * inv, n2 = s2 * inv;
-              const float e0 = n0 - c0, e1 = n1 - c1, e2 = n2 - c2;
+              const WindowSums s = kernel(lp, x0, x1, y0, y1, c, hr2);
+              if (s.n <= 0.f) break;
+              const float inv = 1.f / s.n;
+              const float nx = s.sx * inv, ny = s.sy * inv;
+              const float n0 = s.s0 * inv, n1 = s.s1 * inv, n2 = s.s2 * inv;
+              const float e0 = n0 - c[0], e1 = n1 - c[1], e2 = n2 - c[2];
               const float shift =
                   std::abs(nx - cx) + std::abs(ny - cy) + std::sqrt(e0 * e0 + e1 * e1 + e2 * e2);
               cx = nx;
               cy = ny;
-              c0 = n0;
-              c1 = n1;
-              c2 = n2;
+              c[0] = n0;
+              c[1] = n1;
+              c[2] = n2;
               if (shift < 0.3f) break;
             }
-            o[x] = cv::Vec3f(c0, c1, c2);
+            o[x] = cv::Vec3f(c[0], c[1], c[2]);
           }
         }
       },
@@ -286,6 +419,10 @@ std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
   cv::Sobel(grey, gx, CV_16S, 1, 0);
   cv::Sobel(grey, gy, CV_16S, 0, 1);
+  // Row by row in runs of one label: the per-region bookkeeping (area, extent, centroid sums) is
+  // done once per run, the colour and gradient sums in local integers, so the per-pixel work is a
+  // few additions (the scatter into region arrays at every pixel was most of this stage). Every
+  // sum is of integers, so the result is the same as the per-pixel version's.
   for (int y = 0; y < labels.rows; ++y) {
     const int* l = labels.ptr<int>(y);
     const int* up = y > 0 ? labels.ptr<int>(y - 1) : nullptr;
@@ -294,24 +431,43 @@ std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
     const cv::Vec3b* lb = lab8.ptr<cv::Vec3b>(y);
     const short* dx = gx.ptr<short>(y);
     const short* dy = gy.ptr<short>(y);
-    for (int x = 0; x < labels.cols; ++x) {
-      const auto id = static_cast<std::size_t>(l[x]);
-      Region& r = regions[id];
-      ++r.area_px;
-      sum_bgr[id] += cv::Vec3d(c[x][0], c[x][1], c[x][2]);
-      sum_lab[id] += cv::Vec3d(lb[x][0], lb[x][1], lb[x][2]);  // 8-bit units; mean converted
-      sx[id] += x;
-      sy[id] += y;
+    for (int x = 0; x < labels.cols;) {
+      const int label = l[x];
+      int end = x + 1;
+      while (end < labels.cols && l[end] == label) ++end;
+      const auto id = static_cast<std::size_t>(label);
+      int b0 = 0, b1 = 0, b2 = 0, l0 = 0, l1 = 0, l2 = 0;
+      for (int i = x; i < end; ++i) {
+        b0 += c[i][0];
+        b1 += c[i][1];
+        b2 += c[i][2];
+        l0 += lb[i][0];  // 8-bit units; the mean is converted
+        l1 += lb[i][1];
+        l2 += lb[i][2];
+      }
+      const int len = end - x;
+      regions[id].area_px += len;
+      sum_bgr[id] += cv::Vec3d(b0, b1, b2);
+      sum_lab[id] += cv::Vec3d(l0, l1, l2);
+      sx[id] += 0.5 * static_cast<double>(len) * (x + end - 1);
+      sy[id] += static_cast<double>(len) * y;
       lo[id].x = std::min(lo[id].x, x);
       lo[id].y = std::min(lo[id].y, y);
-      hi[id].x = std::max(hi[id].x, x);
+      hi[id].x = std::max(hi[id].x, end - 1);
       hi[id].y = std::max(hi[id].y, y);
-      const bool inside = up && down && x > 0 && x + 1 < labels.cols && up[x] == l[x] &&
-                          down[x] == l[x] && l[x - 1] == l[x] && l[x + 1] == l[x];
-      if (inside) {
-        grad[id] += (std::abs(dx[x]) + std::abs(dy[x])) / 8.0;
-        ++interior[id];
+      // Interior pixels: both horizontal neighbours in the run, both vertical ones the same label.
+      if (up && down) {
+        int g = 0, cnt = 0;
+        for (int i = x + 1; i < end - 1; ++i) {
+          if (up[i] == label && down[i] == label) {
+            g += std::abs(dx[i]) + std::abs(dy[i]);
+            ++cnt;
+          }
+        }
+        grad[id] += g / 8.0;
+        interior[id] += cnt;
       }
+      x = end;
     }
   }
   for (int i = 0; i < n; ++i) {
