@@ -16,6 +16,7 @@ bool AgcConfig::is_valid(std::string* error) const {
     return fail("initial_gain_db must be within [min_gain_db, max_gain_db]");
   if (!(rise_db_per_s > 0.0 && fall_db_per_s > 0.0)) return fail("rates must be > 0");
   if (!(chunk_s > 0.0 && chunk_s <= 0.1)) return fail("chunk_s must be in (0, 0.1] s");
+  if (!(level_tau_s > 0.0)) return fail("level_tau_s must be > 0");
   return true;
 }
 
@@ -49,8 +50,7 @@ void Agc::end_chunk() {
       gain_db_ =
           std::clamp(10.0 * std::log10(target_power / p), config_.min_gain_db, config_.max_gain_db);
     } else {
-      const double tau_s = 0.4;
-      const double a = std::exp(-config_.chunk_s / tau_s);
+      const double a = std::exp(-config_.chunk_s / config_.level_tau_s);
       level_power_ = a * level_power_ + (1.0 - a) * p;
     }
     target_gain_db_ = std::clamp(10.0 * std::log10(target_power / level_power_),

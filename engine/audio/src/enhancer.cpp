@@ -21,6 +21,15 @@ bool EnhancerConfig::is_valid(std::string* error) const {
   if (!(dd_alpha >= 0.0 && dd_alpha < 1.0)) return fail("dd_alpha must be in [0, 1)");
   if (!(gain_floor_db <= 0.0)) return fail("gain_floor_db must be <= 0");
   if (!(noise_overestimate > 0.0)) return fail("noise_overestimate must be > 0");
+  if (presence_gate) {
+    if (!(gate_detect_low_hz > 0.0 && gate_detect_high_hz > gate_detect_low_hz))
+      return fail("gate detection band must satisfy 0 < low < high");
+    if (!(gate_snr_high_db > gate_snr_low_db))
+      return fail("gate_snr_high_db must be > gate_snr_low_db");
+    if (!(gate_depth_db <= 0.0)) return fail("gate_depth_db must be <= 0");
+    if (!(gate_above_hz >= 0.0)) return fail("gate_above_hz must be >= 0");
+    if (!(gate_release >= 0.0 && gate_release < 1.0)) return fail("gate_release must be in [0, 1)");
+  }
   return true;
 }
 
@@ -67,6 +76,12 @@ SpeechEnhancer::SpeechEnhancer(EnhancerConfig config, double fs_hz)
   band_lo_ = std::max<std::size_t>(1, std::size_t(std::ceil(100.0 / bin_hz)));
   band_hi_ = std::min<std::size_t>(frame_ / 2, std::size_t(std::floor(4000.0 / bin_hz)));
   if (band_hi_ < band_lo_) band_hi_ = band_lo_;
+  detect_lo_ =
+      std::max<std::size_t>(1, std::size_t(std::ceil(config_.gate_detect_low_hz / bin_hz)));
+  detect_hi_ = std::min<std::size_t>(frame_ / 2,
+                                     std::size_t(std::floor(config_.gate_detect_high_hz / bin_hz)));
+  if (detect_hi_ < detect_lo_) detect_hi_ = detect_lo_;
+  gate_from_ = std::size_t(std::ceil(config_.gate_above_hz / bin_hz));
 
   // Bias of the minimum tracker: run it on unit-mean exponential "periodograms" (what a bin of
   // stationary Gaussian noise gives) with a fixed seed and take mean / tracked minimum.
@@ -127,8 +142,11 @@ void SpeechEnhancer::reset() {
   sub_index_ = 0;
   subs_filled_ = 0;
   frames_ = 0;
+  tracked_frames_ = 0;
   frame_snr_db_ = 0.0;
   snr_smoothed_db_ = 0.0;
+  presence_ = 0.0;
+  gate_ = 1.0;
 }
 
 void SpeechEnhancer::process(std::span<const double> in, std::vector<double>& out) {
@@ -162,12 +180,23 @@ void SpeechEnhancer::process_frame() {
   const double xi_min = std::pow(10.0, config_.xi_min_db / 10.0);
   const double g_min = std::pow(10.0, config_.gain_floor_db / 20.0);
   double speech = 0.0, noise = 0.0;
+  // A frame that is partly digital silence (exact zeros: the stream's start behind the repair
+  // stages' look-ahead, a zero-filled gap of lost samples) says nothing about the noise floor: if
+  // it entered the minimum search, the noise estimate would sit near zero for a whole window and
+  // the enhancer would pass everything meanwhile. Such frames keep the previous estimate. A real
+  // band-passed signal is never exactly 0.0.
+  std::size_t zeros = 0;
+  for (std::size_t i = 0; i < frame_; ++i) zeros += in_buf_[i] == 0.0 ? 1 : 0;
+  const bool padding = zeros * 16 > frame_;
   for (std::size_t k = 0; k < bins; ++k) {
     const double p = std::norm(spec_[k]);
     power_[k] = p;
-    smoothed_[k] = frames_ == 0 ? p : a * smoothed_[k] + (1.0 - a) * p;
-    const double mn = track_min(k, smoothed_[k]);
-    noise_[k] = std::max(1e-300, bias_ * mn * config_.noise_overestimate);
+    if (!padding) {
+      smoothed_[k] = tracked_frames_ == 0 ? p : a * smoothed_[k] + (1.0 - a) * p;
+      const double mn = track_min(k, smoothed_[k]);
+      noise_[k] = std::max(1e-300, bias_ * mn * config_.noise_overestimate);
+    }
+    noise_[k] = std::max(1e-300, noise_[k]);
     const double gamma = p / noise_[k];
     const double ml = std::max(gamma - 1.0, 0.0);
     double xi = frames_ == 0 ? ml
@@ -189,11 +218,32 @@ void SpeechEnhancer::process_frame() {
       noise += noise_[k];
     }
   }
+  if (config_.presence_gate) {
+    // Frame SNR in the detection band -> speech presence 0..1 (linear in dB), opening at once and
+    // closing with smoothing; the gate scales the bins from gate_from_ up.
+    double sp = 0.0, nn = 0.0;
+    for (std::size_t k = detect_lo_; k <= detect_hi_; ++k) {
+      sp += std::max(power_[k] - noise_[k], 0.0);
+      nn += noise_[k];
+    }
+    const double snr_db = 10.0 * std::log10((sp + 1e-300) / (nn + 1e-300));
+    const double v = std::clamp(
+        (snr_db - config_.gate_snr_low_db) / (config_.gate_snr_high_db - config_.gate_snr_low_db),
+        0.0, 1.0);
+    presence_ =
+        v >= presence_ ? v : config_.gate_release * presence_ + (1.0 - config_.gate_release) * v;
+    gate_ = std::pow(10.0, config_.gate_depth_db * (1.0 - presence_) / 20.0);
+    for (std::size_t k = gate_from_; k < bins; ++k) {
+      spec_[k] *= gate_;
+      gain_[k] *= gate_;
+    }
+  }
   frame_snr_db_ = 10.0 * std::log10((speech + 1e-300) / (noise + 1e-300));
   frame_snr_db_ = std::clamp(frame_snr_db_, -30.0, 60.0);
   snr_smoothed_db_ = frames_ == 0 ? frame_snr_db_ : 0.95 * snr_smoothed_db_ + 0.05 * frame_snr_db_;
   // Sub-window bookkeeping of the minimum search.
-  if (++frames_in_sub_ == sub_frames_) {
+  if (!padding) ++tracked_frames_;
+  if (!padding && ++frames_in_sub_ == sub_frames_) {
     sub_mins_[std::size_t(sub_index_)] = sub_min_;
     sub_index_ = (sub_index_ + 1) % config_.subwindows;
     subs_filled_ = std::min(subs_filled_ + 1, config_.subwindows);

@@ -18,6 +18,7 @@ struct AgcConfig {
   double speech_margin_db = 10.0;  // active when level > noise floor + margin
   double rise_db_per_s = 6.0;      // slow gain increase
   double fall_db_per_s = 40.0;     // faster decrease
+  double level_tau_s = 0.4;        // smoothing of the active-speech level
   double chunk_s = 0.010;          // level measurement period
   bool is_valid(std::string* error) const;
 };

@@ -42,18 +42,27 @@ struct PipelineConfig {
   SpikeRepairConfig spikes;
   BurstRepairConfig bursts;
   // Milder than EnhancerConfig's defaults: on the LDV's noise (density rising with f) a deep
-  // gain floor costs intelligibility. Chosen on held-out material (corridor metal box, seeds
-  // 11-13, phrase_b; not the benchmark's seed 7 / phrase_a): STOI 0.731 / 0.732 / 0.721 against
-  // 0.693 / 0.698 / 0.680 with EnhancerConfig's defaults and 0.733 / 0.733 / 0.721 with no
-  // enhancer at all: its noise reduction is nearly free for intelligibility, not a gain.
+  // per-bin gain floor costs intelligibility. With the speech-presence gate on (enhancer.h): the
+  // bins above 1 kHz follow the frame's SNR in 300-1500 Hz. Chosen on held-out material
+  // (corridor metal box, seeds 11-13, phrase_b; never the benchmark's seed 7 / phrase_a): mean
+  // STOI of the enhancer alone (no AGC) 0.733 without the gate, 0.821 with it; the gate's
+  // detection band was the sensitive choice (low edge 200 / 300 / 400 Hz: 0.805 / 0.821 / 0.793).
   EnhancerConfig enhance = [] {
     EnhancerConfig e;
     e.gain_floor_db = -6.0;
     e.dd_alpha = 0.95;
     e.window_s = 3.0;
+    e.presence_gate = true;
     return e;
   }();
-  AgcConfig agc_config;
+  // The talker's level over 2 s, not the syllables': with AgcConfig's 0.4 s the gain follows the
+  // syllabic envelope and flattens it (held-out seeds 11-13, phrase_b: mean STOI 0.804 with 0.4 s,
+  // 0.824 with 2 s, 0.819 with 1 s, 0.824 with 4 s).
+  AgcConfig agc_config = [] {
+    AgcConfig a;
+    a.level_tau_s = 2.0;
+    return a;
+  }();
   LimiterConfig limit;
   // Longest gap (samples lost before a block) that is filled with silence to keep time.
   double max_gap_fill_s = 1.0;
