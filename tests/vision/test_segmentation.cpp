@@ -93,6 +93,38 @@ TEST(Segmentation, FastMatchesOnTexturedFrame) {
   EXPECT_GT(ari_fast, 0.95 * ari_base);
 }
 
+// Smoothness is the mean interior |Sobel x| + |Sobel y| of OpenCV's grey image; describe_regions
+// computes both inline (no cvtColor / Sobel dispatch). Checked against OpenCV's own functions:
+// OpenCV's vectorised grey conversion rounds a few pixels one level differently, so the means
+// agree to about 1e-4, not bit for bit.
+TEST(Segmentation, SmoothnessMatchesOpenCvSobel) {
+  cv::RNG rng(61);
+  const testing::RectScene scene = testing::rectangles(kSize, rng, 6.0);
+  const std::vector<Region> regions = describe_regions(scene.bgr, scene.labels, 1 << 30);
+  cv::Mat grey, gx, gy;
+  cv::cvtColor(scene.bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Sobel(grey, gx, CV_16S, 1, 0);
+  cv::Sobel(grey, gy, CV_16S, 0, 1);
+  std::vector<double> grad(regions.size(), 0.0);
+  std::vector<int> n(regions.size(), 0);
+  const cv::Mat& l = scene.labels;
+  for (int y = 1; y + 1 < l.rows; ++y)
+    for (int x = 1; x + 1 < l.cols; ++x) {
+      const int id = l.at<int>(y, x);
+      if (l.at<int>(y - 1, x) != id || l.at<int>(y + 1, x) != id || l.at<int>(y, x - 1) != id ||
+          l.at<int>(y, x + 1) != id)
+        continue;
+      grad[static_cast<std::size_t>(id)] +=
+          (std::abs(gx.at<short>(y, x)) + std::abs(gy.at<short>(y, x))) / 8.0;
+      ++n[static_cast<std::size_t>(id)];
+    }
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    if (n[i] == 0) continue;
+    const double expected = 1.0 / (1.0 + grad[i] / n[i] / 4.0);
+    EXPECT_NEAR(regions[i].smoothness, expected, 2e-4) << "region " << i;
+  }
+}
+
 TEST(Segmentation, RegionStatisticsDescribeColour) {
   const cv::Size size(200, 100);
   cv::Mat img(size, CV_8UC3, cv::Scalar(40, 160, 40));             // green

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <opencv2/core/hal/intrin.hpp>
@@ -415,10 +416,18 @@ std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
   std::vector<int> interior(static_cast<std::size_t>(n), 0);
   std::vector<cv::Point> lo(static_cast<std::size_t>(n), cv::Point(labels.cols, labels.rows));
   std::vector<cv::Point> hi(static_cast<std::size_t>(n), cv::Point(-1, -1));
-  cv::Mat grey, gx, gy;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  cv::Sobel(grey, gx, CV_16S, 1, 0);
-  cv::Sobel(grey, gy, CV_16S, 0, 1);
+  // Grey as OpenCV's 8-bit BGR2GRAY computes it (fixed point, 14-bit coefficients, rounded); the
+  // 3x3 Sobel gradients are taken below at interior pixels only, which never touch the image
+  // border. Done here rather than with cvtColor + two Sobel calls: each of those is a parallel
+  // dispatch, and on a loaded machine every dispatch waits for a worker to be scheduled.
+  cv::Mat grey(bgr.size(), CV_8U);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(y);
+    std::uint8_t* g = grey.ptr<std::uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x)
+      g[x] = static_cast<std::uint8_t>((c[x][0] * 1868 + c[x][1] * 9617 + c[x][2] * 4899 + 8192) >>
+                                       14);
+  }
   // Row by row in runs of one label: the per-region bookkeeping (area, extent, centroid sums) is
   // done once per run, the colour and gradient sums in local integers, so the per-pixel work is a
   // few additions (the scatter into region arrays at every pixel was most of this stage). Every
@@ -429,8 +438,9 @@ std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
     const int* down = y + 1 < labels.rows ? labels.ptr<int>(y + 1) : nullptr;
     const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(y);
     const cv::Vec3b* lb = lab8.ptr<cv::Vec3b>(y);
-    const short* dx = gx.ptr<short>(y);
-    const short* dy = gy.ptr<short>(y);
+    const std::uint8_t* g_up = y > 0 ? grey.ptr<std::uint8_t>(y - 1) : nullptr;
+    const std::uint8_t* g_mid = grey.ptr<std::uint8_t>(y);
+    const std::uint8_t* g_dn = y + 1 < labels.rows ? grey.ptr<std::uint8_t>(y + 1) : nullptr;
     for (int x = 0; x < labels.cols;) {
       const int label = l[x];
       int end = x + 1;
@@ -460,7 +470,11 @@ std::vector<Region> describe_with_lab(const cv::Mat& bgr, const cv::Mat& lab8,
         int g = 0, cnt = 0;
         for (int i = x + 1; i < end - 1; ++i) {
           if (up[i] == label && down[i] == label) {
-            g += std::abs(dx[i]) + std::abs(dy[i]);
+            const int sobel_x = (g_up[i + 1] - g_up[i - 1]) + 2 * (g_mid[i + 1] - g_mid[i - 1]) +
+                                (g_dn[i + 1] - g_dn[i - 1]);
+            const int sobel_y = (g_dn[i - 1] + 2 * g_dn[i] + g_dn[i + 1]) -
+                                (g_up[i - 1] + 2 * g_up[i] + g_up[i + 1]);
+            g += std::abs(sobel_x) + std::abs(sobel_y);
             ++cnt;
           }
         }
