@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -53,6 +54,13 @@ std::string default_ini_path() {
 
 void glfw_error(int code, const char* text) {
   std::fprintf(stderr, "GLFW error %d: %s\n", code, text);
+}
+
+// CPU time of the calling thread: the UI's own work, not the time the scheduler gave to others.
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 double now_s() {
@@ -116,6 +124,7 @@ int run(const Options& o) {
   int exit_code = 0;
   // What the operator saw go wrong (for --stats-json): frames with a device not "ok", the
   // distinct device states, and the engine log's errors.
+  ldv::ui::FrameStats cpu_stats;
   int device_fault_frames = 0;
   std::vector<std::string> device_states_seen, log_errors_seen;
   auto remember = [](std::vector<std::string>& list, const std::string& text) {
@@ -126,6 +135,7 @@ int run(const Options& o) {
   const double frame_budget_s = o.max_fps > 0 ? 1.0 / o.max_fps : 0.0;
   while (!glfwWindowShouldClose(window) && !quit && (o.frames <= 0 || frame < o.frames)) {
     const double t0 = now_s();
+    const double c0 = thread_cpu_s();
     glfwPollEvents();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -169,6 +179,7 @@ int run(const Options& o) {
     glClear(GL_COLOR_BUFFER_BIT);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     const double t_drawn = now_s();
+    const double c_drawn = thread_cpu_s();
     for (const auto& name : shots) {
       std::string error;
       if (!ldv::ui::save_screenshot(o.screenshot_dir, name, fb_w, fb_h, ws, &error)) {
@@ -178,10 +189,14 @@ int run(const Options& o) {
       }
     }
     const double t_shot = now_s();
+    const double c_shot = thread_cpu_s();
     glfwSwapBuffers(window);
     const double t1 = now_s();
     // Frame time: the UI's own work (screenshots excluded), not the pacing sleep below.
     ws.state().stats.add_frame_ms(1000.0 * ((t1 - t0) - (t_shot - t_drawn)));
+    // The same frame in UI-thread CPU time (Mesa's llvmpipe rasterises in its own threads, so
+    // this leaves out most of the GL rendering): what the UI costs when the machine is loaded.
+    cpu_stats.add_frame_ms(1000.0 * ((thread_cpu_s() - c0) - (c_shot - c_drawn)));
     ++frame;
     if (frame_budget_s > 0) {
       const double left = frame_budget_s - (now_s() - t0);
@@ -194,6 +209,8 @@ int run(const Options& o) {
     nlohmann::json j{{"frames", frame},
                      {"median_frame_ms", st.median_ms()},
                      {"p95_frame_ms", st.p95_ms()},
+                     {"median_frame_cpu_ms", cpu_stats.median_ms()},
+                     {"p95_frame_cpu_ms", cpu_stats.p95_ms()},
                      {"engine_snapshots_per_s", st.snapshots_per_s()},
                      {"engine", engine.description},
                      {"frame_texture_creations", ws.frame_texture().creations()},
