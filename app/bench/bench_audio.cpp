@@ -54,6 +54,8 @@ struct Options {
   std::size_t block_frames = 384;  // 8 ms at 48 kHz
   bool retro_tape = true;          // stick a retro-tape patch on the end wall (see below)
   std::string save_dir;            // write WAVs of each variant here
+  std::string phrase;              // the speaker's phrase (assets/speech/<phrase>.wav); empty: the
+                                   // scene's (phrase_a). Held-out tuning runs use phrase_b.
 };
 
 constexpr int kInRate = 48000;
@@ -482,6 +484,10 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
        << "; clean reference = the simulator's speech pressure at the spot):\n";
   sim::Scene scene = sim::load_scene(std::filesystem::path(LDV_SOURCE_DIR) / "assets" / "scenes" /
                                      "corridor.json");
+  if (!o.phrase.empty() && !scene.people.empty())
+    scene.people.front().speech_file = "speech/" + o.phrase + ".wav";
+  text << "Speaker's phrase: " << (scene.people.empty() ? "-" : scene.people.front().speech_file)
+       << "\n";
   std::vector<Target> targets;
   if (const sim::SurfaceSpec* box = scene.surface(9))
     targets.push_back({"metal box (L3)", 9, aim_candidates(*box)});
@@ -651,6 +657,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   r.target("cpu_fraction_of_one_core", "< 0.10");
   r.target("underruns_10min", "== 0");
   r.details["best_surface"] = best_label;
+  r.details["phrase"] = o.phrase.empty() ? std::string("scene default") : o.phrase;
   r.details["latency"] = {{"block_ms", 1e3 * block_s},
                           {"pipeline_delay_ms", 1e3 * p48.latency_s},
                           {"measured_delay_ms", measured_delay_ms},
@@ -687,6 +694,10 @@ LDV_REGISTER_COMMAND(bench, "audio",
                            ->check(CLI::Range(48, 4800));
                        sub.add_flag("!--no-retro-tape", o->retro_tape,
                                     "Do not add a retro-tape patch when the scene has none");
+                       sub.add_option("--phrase", o->phrase,
+                                      "Phrase the corridor's speaker says (default: the scene's, "
+                                      "phrase_a; the pipeline was tuned on phrase_b)")
+                           ->check(CLI::IsMember({"phrase_a", "phrase_b", "phrase_c", "phrase_d"}));
                        sub.add_option("--save-dir", o->save_dir,
                                       "Write WAVs of every variant here");
                        return [o](const ldv::cli::Context& ctx) { return run(*o, ctx); };
