@@ -117,6 +117,65 @@ TEST(Extrinsics, EveryCostFunctionPassesTheGradientChecker) {
   }
 }
 
+// The bundle adjustment (board poses as parameters beside the rig, corner reprojections as
+// residuals): its two cost functions through the gradient checker, at solvePnP's poses.
+TEST(Extrinsics, BundleAdjustmentCostsPassTheGradientChecker) {
+  synthetic::Setup s = synthetic::make_setup(9);
+  std::mt19937 rng(109);
+  std::vector<BoardObservation> boards;
+  const auto obs = synthetic::spot_observations(s, rng, {3, 8}, 4, &boards);
+  ASSERT_GE(boards.size(), 2u);
+  geom::RigExtrinsics at = s.truth;
+  at.camera_t_in_ldv_m.y() -= 0.01;
+  const std::vector<BoardObservation> two(boards.begin(), boards.begin() + 2);
+  const auto entries = check_cost_gradients(obs, s.prior, at, 4, 1e-6, two);
+  int on_board = 0, corner = 0;
+  for (const auto& e : entries) {
+    on_board += e.cost == "spot_on_board";
+    corner += e.cost == "board_corner";
+    EXPECT_TRUE(e.ok) << e.cost << " max relative error " << e.max_relative_error << "\n" << e.log;
+  }
+  EXPECT_EQ(on_board, 8) << "spot_on_board probes";
+  EXPECT_EQ(corner, 8) << "board_corner probes";
+}
+
+// With noisy corners, solvePnP's board depths are off; the bundle adjustment estimates them
+// from the corners and the spots together: the laser ray stays within the frozen solve's error
+// and the covariance (now over the board poses too) stays valid.
+TEST(Extrinsics, BundleAdjustmentRefinesTheBoardsAndKeepsTheRay) {
+  synthetic::Setup s = synthetic::make_setup(10);
+  s.corner_noise_px = 0.3;
+  std::mt19937 rng(110);
+  std::vector<BoardObservation> boards;
+  const auto obs = synthetic::spot_observations(s, rng, {3, 5, 8}, 5, &boards);
+  const BaselineResult base = four_step_baseline(obs, s.prior);
+  ASSERT_TRUE(base.ok()) << base.error;
+  const JointResult ba = solve_joint(obs, s.prior, base.rig, {}, boards);
+  ASSERT_TRUE(ba.ok()) << ba.error;
+  ASSERT_EQ(ba.boards.size(), boards.size());
+  ASSERT_TRUE(ba.uncertainty.valid) << ba.uncertainty.error;
+  JointOptions frozen;
+  frozen.refine_boards = false;
+  const JointResult jf = solve_joint(obs, s.prior, base.rig, frozen);
+  ASSERT_TRUE(jf.ok()) << jf.error;
+  const ExtrinsicsErrors eb = compare_extrinsics(ba.rig, s.truth, s.design);
+  const ExtrinsicsErrors ef = compare_extrinsics(jf.rig, s.truth, s.design);
+  EXPECT_LT(eb.home_beam_in_camera_mrad, 0.1) << "BA " << eb.home_beam_in_camera_mrad;
+  EXPECT_LT(eb.home_virtual_source_in_camera_mm, 5.0) << eb.home_virtual_source_in_camera_mm;
+  EXPECT_LT(ba.residuals.rms_px, 1.0) << "BA spot rms " << ba.residuals.rms_px;
+  // The generator's intrinsics are exact, so the focal scales can only cost a little here; with
+  // them held, the refined boards must not lose to the frozen planes.
+  JointOptions held;
+  held.refine_focal = false;
+  const JointResult bh = solve_joint(obs, s.prior, base.rig, held, boards);
+  ASSERT_TRUE(bh.ok()) << bh.error;
+  const ExtrinsicsErrors eh = compare_extrinsics(bh.rig, s.truth, s.design);
+  EXPECT_LE(eh.home_beam_in_camera_mrad, 1.5 * ef.home_beam_in_camera_mrad + 0.01)
+      << "BA " << eh.home_beam_in_camera_mrad << " frozen " << ef.home_beam_in_camera_mrad;
+  for (const auto& [zoom, scale] : ba.focal_scales)
+    EXPECT_NEAR(scale, 1.0, 0.005) << "zoom " << zoom;
+}
+
 TEST(Extrinsics, BaselineNeedsSevenSpots) {
   Data d = make_data(6, true);
   d.obs.resize(6);

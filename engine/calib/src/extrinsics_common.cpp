@@ -29,6 +29,17 @@ geom::RigExtrinsics rotate_about_beam(const geom::RigExtrinsics& rig, double phi
 
 }  // namespace
 
+BoardPlane board_plane(const geom::Rigid3& camera_from_board) {
+  BoardPlane p;
+  p.normal_in_camera = camera_from_board.rotation.col(2);
+  p.offset_m = p.normal_in_camera.dot(camera_from_board.translation);
+  if (p.offset_m < 0.0) {
+    p.normal_in_camera = -p.normal_in_camera;
+    p.offset_m = -p.offset_m;
+  }
+  return p;
+}
+
 std::optional<Eigen::Vector3d> spot_point_in_camera(const SpotObservation& obs) {
   const Eigen::Vector3d u = geom::unproject(obs.intrinsics, obs.spot_px);
   const double den = obs.board.normal_in_camera.dot(u);

@@ -9,6 +9,7 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -65,6 +66,63 @@ struct SpotReprojectionCost {
     if (!(x.z() > T(1e-6))) return false;
     residual[0] = T(fx * inv_sigma) * (x.x() / x.z() - T(x_obs));
     residual[1] = T(fy * inv_sigma) * (x.y() / x.z() - T(y_obs));
+    return true;
+  }
+};
+
+// The same reprojection with the board's pose a parameter too (bundle adjustment): the plane is
+// the board's z = 0 plane of camera_from_board = (q_b, t_b).
+struct SpotOnBoardCost {
+  SpotReprojectionCost spot;
+  template <typename T>
+  bool operator()(const T* q_c0, const T* t_c, const T* q_u0, const T* t_u, const T* n_u,
+                  const T* d_u, const T* q_b, const T* t_b, const T* f_scale, T* residual) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    const geom::RigExtrinsicsT<T> rig = rig_from_params(q_c0, t_c, q_u0, t_u, n_u, d_u);
+    geom::LaserRayT<T> ray;
+    if (!geom::laser_ray<T>(rig, T(spot.ptu_pan), T(spot.ptu_tilt), &ray)) return false;
+    const Eigen::Matrix<T, 3, 3> r_c =
+        geom::pan_tilt_rotation<T>(rig.camera_r0, T(spot.cam_pan), T(spot.cam_tilt));
+    const Vec3 origin = r_c.transpose() * (ray.virtual_source_in_ldv - rig.camera_t_in_ldv_m);
+    const Vec3 dir = r_c.transpose() * ray.direction_in_ldv;
+    const Vec3 nb = quat_to_matrix(q_b).col(2);
+    const Vec3 tb(t_b[0], t_b[1], t_b[2]);
+    const T den = nb.dot(dir);
+    using std::abs;
+    if (!(abs(den) > T(1e-12))) return false;
+    const T t = (nb.dot(tb) - nb.dot(origin)) / den;
+    const Vec3 x = origin + t * dir;
+    if (!(x.z() > T(1e-6))) return false;
+    residual[0] = T(spot.fx * spot.inv_sigma) * (f_scale[0] * x.x() / x.z() - T(spot.x_obs));
+    residual[1] = T(spot.fy * spot.inv_sigma) * (f_scale[0] * x.y() / x.z() - T(spot.y_obs));
+    return true;
+  }
+};
+
+// One checkerboard corner reprojected through the board pose (q_b, t_b) with the zoom's
+// intrinsics, its focal length times f_scale (compared in the undistorted coordinates of the
+// calibrated intrinsics, scaled to pixels; exact for the scale when distortion is small, as it
+// is at the zooms that see a board 3-12 m away).
+struct BoardCornerCost {
+  Eigen::Vector3d corner_in_board;
+  double x_obs, y_obs, fx, fy, inv_sigma;
+  template <typename T>
+  bool operator()(const T* q_b, const T* t_b, const T* f_scale, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> x = quat_to_matrix(q_b) * corner_in_board.cast<T>() +
+                                     Eigen::Matrix<T, 3, 1>(t_b[0], t_b[1], t_b[2]);
+    if (!(x.z() > T(1e-6))) return false;
+    residual[0] = T(fx * inv_sigma) * (f_scale[0] * x.x() / x.z() - T(x_obs));
+    residual[1] = T(fy * inv_sigma) * (f_scale[0] * x.y() / x.z() - T(y_obs));
+    return true;
+  }
+};
+
+// The intrinsics calibration's focal length as a prior on the scale (1 +- sigma).
+struct FocalScalePrior {
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* f_scale, T* residual) const {
+    residual[0] = (f_scale[0] - T(1.0)) * T(inv_sigma);
     return true;
   }
 };
@@ -131,13 +189,55 @@ struct Params {
   }
 };
 
-ceres::CostFunction* make_spot_cost(const SpotObservation& o, double sigma_px) {
+SpotReprojectionCost spot_functor(const SpotObservation& o, double sigma_px) {
   const Eigen::Vector3d u = geom::unproject(o.intrinsics, o.spot_px);
-  auto* f = new SpotReprojectionCost{
+  return SpotReprojectionCost{
       o.cam_pan_rad,    o.cam_tilt_rad, o.ptu_pan_rad, o.ptu_tilt_rad,     o.board.normal_in_camera,
       o.board.offset_m, u.x() / u.z(),  u.y() / u.z(), o.intrinsics.fx_px, o.intrinsics.fy_px,
       1.0 / sigma_px};
-  return new ceres::AutoDiffCostFunction<SpotReprojectionCost, 2, 4, 3, 4, 3, 3, 1>(f);
+}
+
+ceres::CostFunction* make_spot_cost(const SpotObservation& o, double sigma_px) {
+  return new ceres::AutoDiffCostFunction<SpotReprojectionCost, 2, 4, 3, 4, 3, 3, 1>(
+      new SpotReprojectionCost(spot_functor(o, sigma_px)));
+}
+
+ceres::CostFunction* make_spot_on_board_cost(const SpotObservation& o, double sigma_px) {
+  return new ceres::AutoDiffCostFunction<SpotOnBoardCost, 2, 4, 3, 4, 3, 3, 1, 4, 3, 1>(
+      new SpotOnBoardCost{spot_functor(o, sigma_px)});
+}
+
+ceres::CostFunction* make_corner_cost(const BoardObservation& b, size_t i, double sigma_px) {
+  const Eigen::Vector3d u = geom::unproject(b.intrinsics, b.corners_px[i]);
+  return new ceres::AutoDiffCostFunction<BoardCornerCost, 2, 4, 3, 1>(
+      new BoardCornerCost{b.corners_in_board_m[i], u.x() / u.z(), u.y() / u.z(), b.intrinsics.fx_px,
+                          b.intrinsics.fy_px, 1.0 / sigma_px});
+}
+
+// Per-axis corner sigma of a board: its solvePnP rms (2D) over the 2N - 6 degrees of freedom.
+double corner_sigma(const BoardObservation& b, double fixed_px) {
+  if (fixed_px > 0.0) return fixed_px;
+  const double n = static_cast<double>(b.corners_px.size());
+  const double s = n > 3.0 ? b.reprojection_rms_px * std::sqrt(n / (2.0 * n - 6.0)) : 0.0;
+  return std::max(0.02, s);
+}
+
+// A board pose as Ceres parameters (camera_from_board).
+struct BoardParams {
+  double q[4], t[3];
+  explicit BoardParams(const geom::Rigid3& p) {
+    Params::set_quat(q, p.rotation);
+    for (int i = 0; i < 3; ++i) t[i] = p.translation[i];
+  }
+  geom::Rigid3 pose() const { return {quat_to_matrix(q), Eigen::Vector3d(t[0], t[1], t[2])}; }
+};
+
+ceres::CostFunction* make_focal_prior(double sigma) {
+  return new ceres::AutoDiffCostFunction<FocalScalePrior, 1, 1>(new FocalScalePrior{1.0 / sigma});
+}
+
+bool board_usable(const BoardObservation& b) {
+  return b.corners_px.size() >= 4 && b.corners_px.size() == b.corners_in_board_m.size();
 }
 
 ceres::CostFunction* make_lens_prior(const ExtrinsicsPrior& prior) {
@@ -239,7 +339,8 @@ ExtrinsicsUncertainty covariance(ceres::Problem& problem, Params& p, bool mirror
 }  // namespace
 
 JointResult solve_joint(const std::vector<SpotObservation>& obs, const ExtrinsicsPrior& prior,
-                        const geom::RigExtrinsics& initial, const JointOptions& options) {
+                        const geom::RigExtrinsics& initial, const JointOptions& options,
+                        const std::vector<BoardObservation>& boards) {
   JointResult res;
   if (obs.size() < 8) {
     res.error =
@@ -252,17 +353,75 @@ JointResult solve_joint(const std::vector<SpotObservation>& obs, const Extrinsic
   }
   Params p(initial);
   ceres::Problem problem;
+  // Board poses as parameters (one block pair per placement that has spots and corners).
+  std::vector<BoardParams> bp;
+  std::vector<int> board_index;  // by position in `boards`: index into bp or -1
+  bp.reserve(boards.size());
+  for (const BoardObservation& b : boards) {
+    const bool has_spots = std::any_of(
+        obs.begin(), obs.end(), [&](const SpotObservation& o) { return o.board_id == b.board_id; });
+    if (options.refine_boards && board_usable(b) && has_spots) {
+      board_index.push_back(static_cast<int>(bp.size()));
+      bp.emplace_back(b.camera_from_board);
+    } else {
+      board_index.push_back(-1);
+    }
+  }
+  // One focal scale per zoom that saw a board (std::deque-like stable storage: reserved).
+  std::vector<std::pair<int, double>> scales;
+  scales.reserve(boards.size());
+  for (size_t i = 0; i < boards.size(); ++i) {
+    if (board_index[i] < 0) continue;
+    const int z = boards[i].zoom_position;
+    if (std::none_of(scales.begin(), scales.end(), [z](const auto& e) { return e.first == z; }))
+      scales.emplace_back(z, 1.0);
+  }
+  auto scale_of = [&](int zoom) -> double* {
+    for (auto& e : scales)
+      if (e.first == zoom) return &e.second;
+    return nullptr;
+  };
+  auto params_of = [&](int board_id) -> BoardParams* {
+    for (size_t i = 0; i < boards.size(); ++i)
+      if (boards[i].board_id == board_id && board_index[i] >= 0) return &bp[board_index[i]];
+    return nullptr;
+  };
+  for (size_t i = 0; i < boards.size(); ++i) {
+    if (board_index[i] < 0) continue;
+    BoardParams& b = bp[board_index[i]];
+    const double sigma = corner_sigma(boards[i], options.corner_sigma_px);
+    double* fs = scale_of(boards[i].zoom_position);
+    for (size_t c = 0; c < boards[i].corners_px.size(); ++c) {
+      problem.AddResidualBlock(make_corner_cost(boards[i], c, sigma), nullptr, b.q, b.t, fs);
+    }
+    problem.SetManifold(b.q, new ceres::QuaternionManifold);
+  }
   int used = 0;
   for (const SpotObservation& o : obs) {
     if (!geom::laser_ray(initial, o.ptu_pan_rad, o.ptu_tilt_rad)) continue;
-    problem.AddResidualBlock(make_spot_cost(o, options.spot_sigma_px),
-                             new ceres::HuberLoss(options.huber_sigmas), p.q_c0, p.t_c, p.q_u0,
-                             p.t_u, p.n_u, p.d_u);
+    BoardParams* b = params_of(o.board_id);
+    double* fs = b ? scale_of(o.zoom_position) : nullptr;
+    if (b && fs) {
+      problem.AddResidualBlock(make_spot_on_board_cost(o, options.spot_sigma_px),
+                               new ceres::HuberLoss(options.huber_sigmas), p.q_c0, p.t_c, p.q_u0,
+                               p.t_u, p.n_u, p.d_u, b->q, b->t, fs);
+    } else {
+      problem.AddResidualBlock(make_spot_cost(o, options.spot_sigma_px),
+                               new ceres::HuberLoss(options.huber_sigmas), p.q_c0, p.t_c, p.q_u0,
+                               p.t_u, p.n_u, p.d_u);
+    }
     ++used;
   }
   if (used < 8) {
     res.error = "joint solve: the initial rig misses the mirror for most spots";
     return res;
+  }
+  for (auto& e : scales) {
+    if (options.refine_focal && options.focal_scale_sigma > 0.0) {
+      problem.AddResidualBlock(make_focal_prior(options.focal_scale_sigma), nullptr, &e.second);
+    } else if (problem.HasParameterBlock(&e.second)) {
+      problem.SetParameterBlockConstant(&e.second);
+    }
   }
   problem.AddResidualBlock(make_lens_prior(prior), nullptr, p.q_u0, p.t_u, p.n_u, p.d_u);
   problem.AddResidualBlock(make_roll_gauge(prior), nullptr, p.q_u0);
@@ -292,7 +451,20 @@ JointResult solve_joint(const std::vector<SpotObservation>& obs, const Extrinsic
     return res;
   }
   res.rig = p.rig();
-  res.residuals = residual_stats(res.rig, obs);
+  res.focal_scales = scales;
+  // The spots on their boards as the solve left them.
+  std::vector<SpotObservation> refined = obs;
+  for (size_t i = 0; i < boards.size(); ++i) {
+    BoardObservation b = boards[i];
+    if (board_index[i] >= 0) {
+      b.camera_from_board = bp[board_index[i]].pose();
+      const BoardPlane plane = board_plane(b.camera_from_board);
+      for (SpotObservation& o : refined)
+        if (o.board_id == b.board_id) o.board = plane;
+    }
+    res.boards.push_back(b);
+  }
+  res.residuals = residual_stats(res.rig, refined);
   if (options.compute_covariance) {
     res.uncertainty = covariance(problem, p, !options.fix_mirror);
   }
@@ -303,7 +475,8 @@ std::vector<GradientCheckEntry> check_cost_gradients(const std::vector<SpotObser
                                                      const ExtrinsicsPrior& prior,
                                                      const geom::RigExtrinsics& at,
                                                      int max_observations,
-                                                     double relative_precision) {
+                                                     double relative_precision,
+                                                     const std::vector<BoardObservation>& boards) {
   std::vector<GradientCheckEntry> out;
   Params p(at);
   const ceres::QuaternionManifold quat;
@@ -331,6 +504,30 @@ std::vector<GradientCheckEntry> check_cost_gradients(const std::vector<SpotObser
     std::unique_ptr<ceres::CostFunction> c(make_spot_cost(obs[i], 0.3));
     probe("spot_reprojection", *c, {&quat, nullptr, &quat, nullptr, &sphere, nullptr},
           {p.q_c0, p.t_c, p.q_u0, p.t_u, p.n_u, p.d_u});
+  }
+  // The bundle-adjustment costs: spots through a board pose parameter, and the board's corners.
+  for (const BoardObservation& b : boards) {
+    if (!board_usable(b)) continue;
+    BoardParams bpar(b.camera_from_board);
+    double fs[1] = {1.002};
+    int done = 0;
+    for (int i = 0; i < static_cast<int>(obs.size()) && done < n; ++i) {
+      if (obs[i].board_id != b.board_id) continue;
+      std::unique_ptr<ceres::CostFunction> c(make_spot_on_board_cost(obs[i], 0.3));
+      probe("spot_on_board", *c,
+            {&quat, nullptr, &quat, nullptr, &sphere, nullptr, &quat, nullptr, nullptr},
+            {p.q_c0, p.t_c, p.q_u0, p.t_u, p.n_u, p.d_u, bpar.q, bpar.t, fs});
+      ++done;
+    }
+    for (size_t i = 0; i < b.corners_px.size() && static_cast<int>(i) < n; ++i) {
+      std::unique_ptr<ceres::CostFunction> c(make_corner_cost(b, i, 0.1));
+      probe("board_corner", *c, {&quat, nullptr, nullptr}, {bpar.q, bpar.t, fs});
+    }
+  }
+  if (!boards.empty()) {
+    std::unique_ptr<ceres::CostFunction> c(make_focal_prior(1.0));
+    double fs[1] = {1.002};
+    probe("focal_scale_prior", *c, {nullptr}, {fs});
   }
   {
     std::unique_ptr<ceres::CostFunction> c(make_lens_prior(prior));

@@ -121,7 +121,8 @@ Eigen::Vector3d random_target(const Setup& s, std::mt19937& rng, double distance
 
 std::vector<SpotObservation> spot_observations(const Setup& s, std::mt19937& rng,
                                                const std::vector<double>& distances_m,
-                                               int spots_per_side) {
+                                               int spots_per_side,
+                                               std::vector<BoardObservation>* boards) {
   std::vector<SpotObservation> out;
   std::normal_distribution<double> n01(0.0, 1.0);
   std::uniform_real_distribution<double> tilt_u(-0.3, 0.3);
@@ -174,6 +175,21 @@ std::vector<SpotObservation> spot_observations(const Setup& s, std::mt19937& rng
       if (!visible) continue;
       const auto pose = estimate_board_pose(corners, s.board, k);
       if (!pose) continue;
+      if (boards) {
+        BoardObservation b;
+        b.board_id = board_id;
+        b.cam_pan_rad = cam->pan_rad;
+        b.cam_tilt_rad = cam->tilt_rad;
+        b.zoom_position = zoom;
+        b.intrinsics = k;
+        for (size_t c = 0; c < corners.size(); ++c) {
+          b.corners_px.emplace_back(corners[c].x, corners[c].y);
+          b.corners_in_board_m.emplace_back(obj[c].x, obj[c].y, obj[c].z);
+        }
+        b.camera_from_board = pose->camera_from_board;
+        b.reprojection_rms_px = pose->reprojection_rms_px;
+        boards->push_back(b);
+      }
       // Laser spots on a grid inside the corner area.
       const Eigen::Vector3d board_n_ldv = ldv_from_board_r.col(2);
       for (int i = 0; i < spots_per_side; ++i) {

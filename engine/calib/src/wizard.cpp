@@ -165,6 +165,20 @@ Result<BoardPose> CalibrationWizard::set_board(const std::vector<cv::Point2f>& c
   b.intrinsics = k;
   b.board = pose->plane;
   board_ = b;
+  BoardObservation bo;
+  bo.board_id = b.board_id;
+  bo.cam_pan_rad = cam_pan;
+  bo.cam_tilt_rad = cam_tilt;
+  bo.zoom_position = zoom;
+  bo.intrinsics = k;
+  const std::vector<cv::Point3f> obj = config_.board.object_points();
+  for (size_t i = 0; i < corners.size() && i < obj.size(); ++i) {
+    bo.corners_px.emplace_back(corners[i].x, corners[i].y);
+    bo.corners_in_board_m.emplace_back(obj[i].x, obj[i].y, obj[i].z);
+  }
+  bo.camera_from_board = pose->camera_from_board;
+  bo.reprojection_rms_px = pose->reprojection_rms_px;
+  board_views_.push_back(bo);
   last_error_.clear();
   return *pose;
 }
@@ -285,7 +299,7 @@ Status CalibrationWizard::next() {
       }
       baseline_ = four_step_baseline(spots_, config_.prior);
       if (!baseline_->ok()) return fail(Status(StatusCode::invalid_argument, baseline_->error));
-      joint_ = solve_joint(spots_, config_.prior, baseline_->rig, config_.joint);
+      joint_ = solve_joint(spots_, config_.prior, baseline_->rig, config_.joint, board_views_);
       if (!joint_->ok()) return fail(Status(StatusCode::invalid_argument, joint_->error));
       calibration_.extrinsics = joint_->rig;
       residuals_ = joint_->residuals.per_observation_px;

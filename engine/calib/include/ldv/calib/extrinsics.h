@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ldv/geometry/camera_model.h"
@@ -44,6 +45,23 @@ struct SpotObservation {
   double ptu_pan_rad = 0.0, ptu_tilt_rad = 0.0;  // as read back from the PTU
   BoardPlane board;
 };
+
+// One board placement as the camera saw it (laser off): the detected inner corners and the pose
+// solvePnP gave. With these the joint solve can re-estimate the board pose (a bundle adjustment)
+// instead of taking solvePnP's plane as exact.
+struct BoardObservation {
+  int board_id = 0;  // SpotObservation::board_id of the spots on it
+  double cam_pan_rad = 0.0, cam_tilt_rad = 0.0;
+  int zoom_position = 0;
+  geom::Intrinsics intrinsics;                      // at zoom_position
+  std::vector<Eigen::Vector2d> corners_px;          // detected, row-major as findChessboardCorners
+  std::vector<Eigen::Vector3d> corners_in_board_m;  // the same corners on the board (z = 0)
+  geom::Rigid3 camera_from_board;                   // solvePnP
+  double reprojection_rms_px = 0.0;                 // solvePnP's (2D) rms over the corners
+};
+
+// The board plane of a board pose (normal towards the board, offset > 0).
+BoardPlane board_plane(const geom::Rigid3& camera_from_board);
 
 // The spot's 3D point in the camera frame: its camera ray cut with the board plane.
 std::optional<Eigen::Vector3d> spot_point_in_camera(const SpotObservation& obs);
@@ -86,6 +104,18 @@ struct JointOptions {
   int max_iterations = 200;
   bool compute_covariance = true;
   bool fix_mirror = false;  // hold R_U0, n_U at the initial values (the paper's assumption)
+  // With board observations: estimate every board pose together with the rig (corner
+  // reprojections beside the spot reprojections) instead of freezing solvePnP's plane.
+  bool refine_boards = true;
+  // Corner sigma (px per axis); 0: from each board's solvePnP residual (rms over the 2N - 6
+  // degrees of freedom), floored at 0.02 px.
+  double corner_sigma_px = 0.0;
+  // With refined boards: a focal-length scale per zoom that saw a board, estimated too (the
+  // board's depth from its corners is proportional to the focal length, so a 0.1 % focal error
+  // is a 10 mm plane error at 10 m; the laser spots see the depth independently). Prior: the
+  // intrinsics step's focal length, 1 +- focal_scale_sigma.
+  bool refine_focal = true;
+  double focal_scale_sigma = 0.005;
 };
 
 // One-sigma uncertainties from the covariance (tangent space for rotations: rad about L's axes).
@@ -103,6 +133,11 @@ struct ExtrinsicsUncertainty {
 
 struct JointResult {
   geom::RigExtrinsics rig;
+  // The board poses as the solve left them (solvePnP's when the boards were not refined), by
+  // board_id order of the observations passed in; the spots' planes follow them.
+  std::vector<BoardObservation> boards;
+  // (zoom position, focal scale) estimated with the boards (refine_focal); 1 = as calibrated.
+  std::vector<std::pair<int, double>> focal_scales;
   ResidualStats residuals;
   ExtrinsicsUncertainty uncertainty;
   int iterations = 0;
@@ -112,22 +147,25 @@ struct JointResult {
   bool ok() const { return error.empty(); }
 };
 
+// `boards`: the placements the spots lie on (may be empty: the spots' planes are then exact).
 JointResult solve_joint(const std::vector<SpotObservation>& obs, const ExtrinsicsPrior& prior,
-                        const geom::RigExtrinsics& initial, const JointOptions& options = {});
+                        const geom::RigExtrinsics& initial, const JointOptions& options = {},
+                        const std::vector<BoardObservation>& boards = {});
 
 // Ceres' GradientChecker on every cost function of the joint problem, evaluated at `at` for each
 // of the first `max_observations` observations (and the priors). One entry per probe.
 struct GradientCheckEntry {
-  std::string cost;  // "spot_reprojection", "lens_to_mirror_prior", "roll_gauge"
+  // "spot_reprojection", "spot_on_board", "board_corner", "focal_scale_prior",
+  // "lens_to_mirror_prior", "roll_gauge"
+  std::string cost;
   bool ok = false;
   double max_relative_error = 0.0;
   std::string log;
 };
-std::vector<GradientCheckEntry> check_cost_gradients(const std::vector<SpotObservation>& obs,
-                                                     const ExtrinsicsPrior& prior,
-                                                     const geom::RigExtrinsics& at,
-                                                     int max_observations = 10,
-                                                     double relative_precision = 1e-6);
+std::vector<GradientCheckEntry> check_cost_gradients(
+    const std::vector<SpotObservation>& obs, const ExtrinsicsPrior& prior,
+    const geom::RigExtrinsics& at, int max_observations = 10, double relative_precision = 1e-6,
+    const std::vector<BoardObservation>& boards = {});
 
 // Roll of R_U0 about L's +Z relative to the design (the gauge coordinate held fixed), rad.
 double ptu_roll_about_beam_rad(const geom::RigExtrinsics& rig, const geom::RigExtrinsics& design);

@@ -42,9 +42,11 @@ Setup make_setup(std::uint32_t seed, const Perturbation& p = {});
 // Board placements at the given distances (m from the camera), several lateral positions each,
 // `spots_per_side`^2 laser spots per board. Boards are imaged with noisy corners and located by
 // solvePnP with the true intrinsics; spots carry detector noise and PTU quantisation.
+// `boards` (optional): each placement's corners and solvePnP pose, for the bundle adjustment.
 std::vector<SpotObservation> spot_observations(const Setup& s, std::mt19937& rng,
                                                const std::vector<double>& distances_m = {3, 5, 8},
-                                               int spots_per_side = 5);
+                                               int spots_per_side = 5,
+                                               std::vector<BoardObservation>* boards = nullptr);
 
 // One validation measurement: the laser at a surface `distance_m` along the beam, the camera
 // turned to it at `zoom`. `truth_distance_m` is the true D; `point_in_ldv` the true 3D point.

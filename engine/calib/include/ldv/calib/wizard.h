@@ -95,6 +95,8 @@ class CalibrationWizard {
   const std::optional<FocusFit>& focus() const { return focus_; }
   const std::optional<PlaneFit>& plane() const { return plane_; }
   const std::vector<SpotObservation>& spots() const { return spots_; }
+  // The board placements of the extrinsics step (corners and solvePnP pose).
+  const std::vector<BoardObservation>& boards() const { return board_views_; }
 
  private:
   Status fail(Status s);
@@ -108,6 +110,7 @@ class CalibrationWizard {
   std::optional<SpotObservation> board_;  // current placement (pose, camera, zoom)
   int boards_ = 0;
   std::vector<SpotObservation> spots_;
+  std::vector<BoardObservation> board_views_;
   std::vector<FocusSample> focus_samples_;
   std::vector<Eigen::Vector3d> plane_points_;
   std::optional<Eigen::Vector2d> seed_;
