@@ -197,6 +197,10 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
   ldv::sim::Scene scene =
       vary(ldv::sim::load_scene(ldv::sim::scene_path(scene_name)), rng, o, out.crosser);
   auto world = std::make_shared<ldv::sim::World>(scene, seed);
+  // Missions start with the laser off. The mission's first command switches it off anyway;
+  // before that command arrives (one serial round trip) the beam is wherever the previous user
+  // left it, which no engine can guard.
+  world->set_laser(false);
   ldv::DeviceSet d = ldv::sim::make_sim_devices(world, clock, seed);
   const auto calib = ldv::sim::dev_calibration_from_scene(*world);
 

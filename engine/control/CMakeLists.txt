@@ -7,5 +7,5 @@ foreach(lib ldv_vision ldv_audio ldv_calib)
     list(APPEND LDV_CONTROL_OPTIONAL ${lib})
   endif()
 endforeach()
-ldv_add_library(ldv_control PUBLIC ldv_devices ldv_geometry opencv_core Threads::Threads
+ldv_add_library(ldv_control PUBLIC ldv_devices ldv_geometry opencv_core opencv_imgproc Threads::Threads
                 ${LDV_CONTROL_OPTIONAL} PRIVATE nlohmann_json::nlohmann_json)

@@ -48,7 +48,8 @@ class Mission {
         h_(h),
         stop_(stop),
         interlock_(calib.extrinsics),
-        plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus) {
+        plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus),
+        watch_(d, interlock_, o.watch) {
     for (const KeepOutZone& z : o.no_go_zones) interlock_.add_no_go(z);
   }
 
@@ -148,7 +149,9 @@ class Mission {
     return p;
   }
 
-  void guard_person(const PersonView& p) {
+  void guard_person(const PersonView& p) { interlock_.set_persons({person_zone(p)}); }
+
+  static KeepOutZone person_zone(const PersonView& p) {
     // Keep-out box with a margin of a quarter of the person's width: the beam never crosses it.
     const double m = 0.25 * p.box.width + 4;
     KeepOutZone z;
@@ -163,39 +166,19 @@ class Mission {
     z.far_m = 1.15 * 2.0 * range_per_m;
     z.near_m = 1.4 * range_per_m / 1.15;
     z.label = "person";
-    interlock_.set_persons({z});
+    return z;
   }
 
   // The laser comes on only where the beam is clear of every zone; otherwise it stays off and the
   // first (blanked) PTU move of the pointing and its spot search bring it on at a safe pose.
   void laser_on_if_clear() {
     auto at = d_.ptu->position();
+    if (at) watch_.set_beam(*at);
     if (at && interlock_.check_pose(*at).ok()) {
       (void)d_.ldv->set_laser(true);
       return;
     }
     log("info", "laser stays off: the resting beam crosses a keep-out zone");
-  }
-
-  // While listening the beam stands still and people move: every confirmed track is a keep-out
-  // zone besides the followed person, and a zone reaching the beam switches the laser off until
-  // the beam is clear again (issue #10, ldv-bench safety).
-  void guard_walkers(const std::vector<vision::Track>& tracks, const CameraPose& cam,
-                     const vision::Track* followed) {
-    std::vector<KeepOutZone> zones = interlock_.person_zones();
-    for (const auto& t : tracks)
-      if (t.confirmed && &t != followed) {
-        guard_person({t.box, cam});
-        zones.push_back(interlock_.person_zones().front());
-      }
-    interlock_.set_persons(zones);
-    const Status s = enforce_laser(*d_.ptu, *d_.ldv, interlock_);
-    if (!s.ok() && !laser_blocked_) log("warn", "laser off: " + s.to_string());
-    if (s.ok() && laser_blocked_) {
-      log("info", "beam clear again: laser on");
-      (void)d_.ldv->set_laser(true);
-    }
-    laser_blocked_ = !s.ok();
   }
 
   PointingOutcome point(const Eigen::Vector2d& dest, const CameraPose& cam,
@@ -221,9 +204,10 @@ class Mission {
     req.range_guess_m = last_range_;
     req.near_m = o_.near_m;
     req.far_m = o_.far_m;
+    WatchedPlant plant(plant_, watch_);
     PointingOutcome out = o_.pointing == PointingMethod::model
-                              ? point_model(plant_, calib_, *d_.clock, req, {}, stop_)
-                              : point_paper(plant_, calib_, *d_.clock, req, {}, stop_);
+                              ? point_model(plant, calib_, *d_.clock, req, {}, stop_)
+                              : point_paper(plant, calib_, *d_.clock, req, {}, stop_);
     if (out.spot) last_range_ = out.spot->distance_m;
     if (out.status.code() == StatusCode::out_of_range) ++rep_.refused_moves;
     return out;
@@ -241,10 +225,13 @@ class Mission {
     for (int i = 0; i < o_.level_reads; ++i) {
       const geom::PanTilt off = offsets[i % 4];
       const geom::PanTilt here{centre.pan_rad + off.pan_rad, centre.tilt_rad + off.tilt_rad};
+      watch_.tick();
       if (i > 0) {
         if (!plant_.move_ptu(here, stop_).ok()) continue;
         at = here;
+        watch_.set_beam(here);
       }
+      if (watch_.beam_blocked()) continue;  // the laser is off: a read would say nothing
       if (auto l = d_.ldv->signal_level(); l) reads.push_back(*l);
     }
     return reads;
@@ -281,7 +268,8 @@ class Mission {
     fr.worth_level = worth_level;
     // One focuser for the mission: it keeps the device's focus range and the peak width it learns.
     if (!focuser_) focuser_ = make_focuser(o_.focus);
-    const FocusOutcome f = focuser_->focus(*d_.ldv, *d_.clock, fr, stop_);
+    WatchedVibrometer ldv(*d_.ldv, watch_);
+    const FocusOutcome f = focuser_->focus(ldv, *d_.clock, fr, stop_);
     c.focus_time_s = now() - t1;
     if (!f.status.ok()) {
       c.note = "focus: " + f.status.to_string();
@@ -319,6 +307,7 @@ class Mission {
     double t = now();
     (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
     auto frame = grab();
+    if (frame) watch_.start(*frame, person.camera, {person_zone(person)});
     laser_on_if_clear();
     if (!frame) return frame.status();
     const vision::Segmentation seg = vision::segment_fast(*frame);
@@ -368,11 +357,13 @@ class Mission {
     // Back to the best surface: its PTU angles and focus step are known, no search needed.
     phase("returning to " + c.label);
     t = now();
+    watch_.tick();
     Status focused;
     if (Status s =
             plant_.move_ptu(c.ptu, stop_, [&] { focused = d_.ldv->set_focus_step(*c.focus_step); });
         !s.ok())
       return s;
+    watch_.set_beam(c.ptu);
     if (!focused.ok()) return focused;
     step("return", t);
     sel.listening_s = now();
@@ -405,6 +396,9 @@ class Mission {
     while (now() < deadline()) {
       phase("zooming");
       t = now();
+      // The view the watch knows is about to go: no beam until the next selection guards it.
+      watch_.stop();
+      (void)d_.ldv->set_laser(false);
       if (Status s = zoom_on(*person); !s.ok()) return s;
       PersonView view = map_person(*person);
       step("zoom", t);
@@ -457,11 +451,16 @@ class Mission {
       auto frame = grab();
       if (!frame) continue;
       const auto tracks = detector.update(*frame);
+      // Every confirmed track is a zone besides what the watch sees move (a person who stopped
+      // still is no longer a change against the reference but is still tracked).
+      std::vector<KeepOutZone> tracked;
+      for (const auto& tr : tracks)
+        if (tr.confirmed) tracked.push_back(person_zone({tr.box, view.camera}));
+      watch_.set_tracked(std::move(tracked));
+      watch_.look(*frame);
       const vision::Track* person = largest_confirmed(tracks);
       if (!person) continue;
       PersonView now_view{person->box, view.camera};
-      guard_person(now_view);
-      guard_walkers(tracks, view.camera, person);
       const Eigen::Vector2d c{person->box.x + 0.5 * person->box.width,
                               person->box.y + 0.5 * person->box.height};
       const double limit = o_.reselect_person_heights * std::max(8, person->box.height);
@@ -484,11 +483,11 @@ class Mission {
   std::stop_token stop_;
   SafetyInterlock interlock_;
   DevicePlant plant_;
+  BeamWatch watch_;
   FocusMemory memory_;
   std::unique_ptr<Focuser> focuser_;
   std::optional<double> last_range_;
   int zoom_ = 0;
-  bool laser_blocked_ = false;  // the laser is off because a person reached the beam
   MissionReport rep_;
 };
 

@@ -8,9 +8,10 @@
 //   6. go back to the best candidate and listen; while listening, follow the person and re-select
 //      when they move too far from the chosen surface.
 // The beam never crosses the person: their box (with a margin) is a keep-out zone of the safety
-// interlock for every PTU move. Only device calls are used (no simulator truth); device time is
-// spent through the devices and the shared clock, so a headless mission in fast time measures
-// the real sequence's duration.
+// interlock for every PTU move, and while candidates are tested and while listening the still
+// view is watched for anyone walking towards the beam (BeamWatch). Only device calls are used (no
+// simulator truth); device time is spent through the devices and the shared clock, so a headless
+// mission in fast time measures the real sequence's duration.
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
@@ -18,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "ldv/control/beam_watch.h"
 #include "ldv/control/commands.h"
 #include "ldv/control/engine.h"
 #include "ldv/control/interlock.h"
@@ -49,6 +51,9 @@ struct MissionOptions {
   bool bound_by_best_so_far = true;
   // The operator's no-go zones: the interlock keeps the beam out of them for the whole mission.
   std::vector<KeepOutZone> no_go_zones;
+  // Watching the still zoomed view for people walking into the beam path while candidates are
+  // tested and while listening.
+  BeamWatchParams watch;
 };
 
 struct MissionCandidate {

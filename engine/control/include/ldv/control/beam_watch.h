@@ -1,0 +1,128 @@
+#pragma once
+// Watching the still camera view while the beam stands or steps between candidates (issue #10).
+//
+// The interlock keeps the beam out of the zones it knows, but between two person detections
+// people walk: the followed person towards a candidate surface, somebody else across the beam
+// path. While the camera stands still, anything that moved since the laser-off reference frame
+// shows up as a changed region of the frame; each one becomes a keep-out zone until the next
+// look, and the laser goes off the moment the resting beam crosses one. A look costs one camera
+// frame, so looks are paced (`period_s` of device time) rather than made before every command.
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "ldv/control/interlock.h"
+#include "ldv/control/pointing.h"
+#include "ldv/devices/device_set.h"
+
+namespace ldv::control {
+
+struct BeamWatchParams {
+  int changed_grey_levels = 30;  // per channel; the simulated sensor noise is a few levels
+  int min_area_px = 400;         // smaller changes: noise, or the laser spot and its speckle
+  // Walking room until the next look: a person at 2 m/s covers 0.4 m in a period of 0.15 s plus
+  // the frame it waits for, a quarter of a 1.7 m person's image height. People walk on the
+  // floor: the room is sideways (in image x); up and down the zone grows only by its outline.
+  double margin_fraction = 0.25;
+  double period_s = 0.15;  // device time between looks
+  // The tallest person the far bound allows for (m), with the box error: a changed region of
+  // image height h lies nearer than tallest_m * f / h (part of a person is no taller than all).
+  double tallest_m = 2.3;
+};
+
+// Bounding boxes of the regions of `frame_bgr` that differ from `reference_bgr` (same still
+// view) in more than min_area_px pixels after a 3x3 opening.
+std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Mat& frame_bgr,
+                                      const BeamWatchParams& params = {});
+
+// The keep-out zone for a changed region seen in `camera`: the box with its walking margin, from
+// the camera out to the range a person this tall in the image can be at.
+KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camera,
+                                    const BeamWatchParams& params = {});
+
+class BeamWatch {
+ public:
+  // `devices` are the ones the watch grabs frames from and switches the laser with; `interlock`
+  // is the one every PTU move of the caller goes through.
+  BeamWatch(const DeviceSet& devices, SafetyInterlock& interlock, BeamWatchParams params = {});
+
+  // Watches the view `camera` from its laser-off `reference_bgr`. `fixed` are the zones that hold
+  // whatever is seen (the followed person where they were detected).
+  void start(const cv::Mat& reference_bgr, const CameraPose& camera,
+             std::vector<KeepOutZone> fixed);
+  void stop() { active_ = false; }
+  bool active() const { return active_; }
+
+  // Where the beam stands (the last PTU pose the caller moved to), so a look needs no PTU query.
+  void set_beam(geom::PanTilt ptu) { beam_ = ptu; }
+  void forget_beam() { beam_.reset(); }
+  // Zones from elsewhere that hold until replaced (the people a tracker follows while listening).
+  void set_tracked(std::vector<KeepOutZone> zones) { tracked_ = std::move(zones); }
+
+  // Looks again when `period_s` has passed since the last look (grabbing a frame).
+  void tick();
+  // Looks at a frame the caller grabbed of the same view.
+  void look(const cv::Mat& frame_bgr);
+
+  // Whether the last look found the resting beam crossing a zone (and switched the laser off).
+  bool beam_blocked() const { return blocked_; }
+  int looks() const { return looks_; }
+
+ private:
+  DeviceSet d_;
+  SafetyInterlock& interlock_;
+  BeamWatchParams p_;
+  bool active_ = false, blocked_ = false, in_tick_ = false;
+  cv::Mat reference_;
+  CameraPose camera_;
+  std::vector<KeepOutZone> fixed_, tracked_;
+  std::optional<geom::PanTilt> beam_;
+  double last_look_s_ = -1e300;
+  int looks_ = 0;
+};
+
+// A pointing plant that lets the watch look before each PTU move and each spot search, and tells
+// it where the beam went.
+class WatchedPlant final : public PointingPlant {
+ public:
+  WatchedPlant(PointingPlant& inner, BeamWatch& watch) : inner_(inner), watch_(watch) {}
+  Status move_ptu(geom::PanTilt target, std::stop_token stop) override;
+  Result<geom::PanTilt> ptu_position() override { return inner_.ptu_position(); }
+  geom::PanTilt ptu_resolution() const override { return inner_.ptu_resolution(); }
+  Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
+                                    std::stop_token stop) override;
+  void expect_spot_at_range(double range_m) override { inner_.expect_spot_at_range(range_m); }
+
+ private:
+  PointingPlant& inner_;
+  BeamWatch& watch_;
+};
+
+// A vibrometer that lets the watch look before each focus move and level read, for the focus
+// searches, which stand the beam still for half a second or more.
+class WatchedVibrometer final : public Vibrometer {
+ public:
+  WatchedVibrometer(Vibrometer& inner, BeamWatch& watch) : inner_(inner), watch_(watch) {}
+  std::string name() const override { return inner_.name(); }
+  Result<FocusRange> focus_range() override { return inner_.focus_range(); }
+  Result<int> focus_step() override { return inner_.focus_step(); }
+  Status set_focus_step(int step) override;
+  Status start_autofocus(AutofocusSpan span) override;
+  Status start_autofocus_area(int min_step, int max_step) override;
+  Result<AutofocusStatus> autofocus_status() override;
+  Result<int> signal_level() override;
+  Result<int> signal_level_full_scale() override { return inner_.signal_level_full_scale(); }
+  Status set_laser(bool on) override;  // refused on while the watch holds the laser off
+  Result<bool> laser_on() override { return inner_.laser_on(); }
+  Status set_velocity_range(double mm_s_per_v) override {
+    return inner_.set_velocity_range(mm_s_per_v);
+  }
+  Result<double> velocity_range() override { return inner_.velocity_range(); }
+  std::uint64_t commands_sent() const override { return inner_.commands_sent(); }
+
+ private:
+  Vibrometer& inner_;
+  BeamWatch& watch_;
+};
+
+}  // namespace ldv::control

@@ -1,0 +1,158 @@
+#include "ldv/control/beam_watch.h"
+
+#include <opencv2/imgproc.hpp>
+
+namespace ldv::control {
+
+std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Mat& frame_bgr,
+                                      const BeamWatchParams& params) {
+  std::vector<cv::Rect> out;
+  if (reference_bgr.empty() || frame_bgr.size() != reference_bgr.size() ||
+      frame_bgr.type() != reference_bgr.type())
+    return out;
+  cv::Mat diff;
+  cv::absdiff(frame_bgr, reference_bgr, diff);
+  // A pixel changed when any channel did: a shirt can match the wall in grey but not in colour.
+  cv::Mat channels[3], changed;
+  cv::split(diff, channels);
+  cv::max(channels[0], channels[1], changed);
+  cv::max(changed, channels[2], changed);
+  cv::threshold(changed, changed, params.changed_grey_levels, 255, cv::THRESH_BINARY);
+  cv::morphologyEx(changed, changed, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  // Limbs, a shirt and trousers of one person are one region.
+  cv::dilate(changed, changed, cv::getStructuringElement(cv::MORPH_RECT, {9, 9}));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(changed, labels, stats, centroids, 8, CV_32S);
+  for (int i = 1; i < n; ++i) {
+    // The dilation added about 4 px around each region: judge the area without it.
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA) - 4 * (w + h);
+    if (area < params.min_area_px) continue;
+    out.emplace_back(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP), w, h);
+  }
+  return out;
+}
+
+KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camera,
+                                    const BeamWatchParams& params) {
+  // A region cut by the top or bottom of the image belongs to somebody at least as tall as it.
+  const bool cut = box.y <= 0 || box.br().y >= camera.intrinsics.height_px;
+  const double person_px =
+      cut ? std::max<double>(box.height, camera.intrinsics.height_px) : double(box.height);
+  const double mx = params.margin_fraction * person_px + 4, my = 4;
+  KeepOutZone z;
+  z.rect_px = {box.x - mx, box.y - my, box.x + box.width + mx, box.y + box.height + my};
+  z.camera = camera;
+  z.far_m = params.tallest_m * camera.intrinsics.fy_px / std::max(4, box.height);
+  z.near_m = 0;  // part of a person may be all the camera sees: no near bound
+  z.label = "moving";
+  return z;
+}
+
+BeamWatch::BeamWatch(const DeviceSet& devices, SafetyInterlock& interlock, BeamWatchParams params)
+    : d_(devices), interlock_(interlock), p_(params) {}
+
+void BeamWatch::start(const cv::Mat& reference_bgr, const CameraPose& camera,
+                      std::vector<KeepOutZone> fixed) {
+  reference_ = reference_bgr.clone();
+  camera_ = camera;
+  fixed_ = std::move(fixed);
+  tracked_.clear();
+  blocked_ = false;
+  active_ = !reference_.empty();
+  last_look_s_ = d_.clock ? d_.clock->now_s() : 0;
+}
+
+void BeamWatch::tick() {
+  if (!active_ || in_tick_ || !d_.camera || !d_.clock) return;
+  if (d_.clock->now_s() - last_look_s_ < p_.period_s) return;
+  in_tick_ = true;
+  auto frame = d_.camera->grab();
+  if (frame) {
+    look(frame->image_bgr);
+  } else if (d_.ldv) {
+    // Blind: nothing can be proven clear until the camera answers again.
+    (void)d_.ldv->set_laser(false);
+    blocked_ = true;
+    last_look_s_ = d_.clock->now_s();
+  }
+  in_tick_ = false;
+}
+
+void BeamWatch::look(const cv::Mat& frame_bgr) {
+  if (!active_) return;
+  std::vector<KeepOutZone> zones = fixed_;
+  zones.insert(zones.end(), tracked_.begin(), tracked_.end());
+  for (const cv::Rect& r : changed_regions(reference_, frame_bgr, p_))
+    zones.push_back(zone_for_changed_region(r, camera_, p_));
+  interlock_.set_persons(std::move(zones));
+  ++looks_;
+  if (d_.clock) last_look_s_ = d_.clock->now_s();
+  if (!d_.ldv) return;
+  std::optional<geom::PanTilt> at = beam_;
+  if (!at && d_.ptu) {
+    if (auto p = d_.ptu->position(); p) at = *p;
+  }
+  const bool crossing = !at || !interlock_.check_pose(*at).ok();
+  if (crossing) {
+    (void)d_.ldv->set_laser(false);
+    blocked_ = true;
+  } else if (blocked_) {
+    // Clear again: the laser this watch switched off comes back on.
+    if (d_.ldv->set_laser(true).ok()) blocked_ = false;
+  }
+}
+
+Status WatchedPlant::move_ptu(geom::PanTilt target, std::stop_token stop) {
+  watch_.tick();
+  const Status s = inner_.move_ptu(target, stop);
+  if (s.ok()) {
+    watch_.set_beam(target);
+  } else if (s.code() != StatusCode::out_of_range) {
+    watch_.forget_beam();  // a refused move leaves the PTU where it was; a failed one, unknown
+  }
+  return s;
+}
+
+Result<Eigen::Vector2d> WatchedPlant::find_spot(const geom::EpipolarSegment& search,
+                                                std::stop_token stop) {
+  watch_.tick();
+  // The search switches the laser on: not while somebody is at the beam.
+  if (watch_.beam_blocked())
+    return Status(StatusCode::out_of_range, "beam watch: somebody is at the beam; no spot search");
+  return inner_.find_spot(search, stop);
+}
+
+Status WatchedVibrometer::set_laser(bool on) {
+  if (on && watch_.beam_blocked())
+    return {StatusCode::out_of_range, "beam watch: somebody is at the beam; laser stays off"};
+  return inner_.set_laser(on);
+}
+
+Status WatchedVibrometer::set_focus_step(int step) {
+  watch_.tick();
+  return inner_.set_focus_step(step);
+}
+
+Status WatchedVibrometer::start_autofocus(AutofocusSpan span) {
+  watch_.tick();
+  return inner_.start_autofocus(span);
+}
+
+Status WatchedVibrometer::start_autofocus_area(int min_step, int max_step) {
+  watch_.tick();
+  return inner_.start_autofocus_area(min_step, max_step);
+}
+
+Result<AutofocusStatus> WatchedVibrometer::autofocus_status() {
+  watch_.tick();
+  return inner_.autofocus_status();
+}
+
+Result<int> WatchedVibrometer::signal_level() {
+  watch_.tick();
+  return inner_.signal_level();
+}
+
+}  // namespace ldv::control

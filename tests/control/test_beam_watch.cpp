@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "fake_vibrometer.h"
+#include "ldv/control/beam_watch.h"
+#include "synthetic_plant.h"
+
+namespace ldv::control {
+namespace {
+
+CameraPose camera() {
+  CameraPose cam;
+  cam.intrinsics.fx_px = cam.intrinsics.fy_px = 3000.0;
+  return cam;
+}
+
+cv::Mat noisy_wall(unsigned seed) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(120, 130, 140));
+  cv::Mat noise(img.size(), CV_8UC3);
+  cv::setRNGSeed(int(seed));
+  cv::randn(noise, 0, 3);
+  cv::add(img, noise, img);
+  return img;
+}
+
+TEST(ChangedRegions, APersonIsARegionTheSpotAndTheNoiseAreNot) {
+  const cv::Mat reference = noisy_wall(1);
+  cv::Mat frame = noisy_wall(2);
+  cv::rectangle(frame, cv::Rect(300, 150, 40, 120), cv::Scalar(40, 40, 200), cv::FILLED);
+  cv::circle(frame, {100, 100}, 4, cv::Scalar(60, 60, 255), cv::FILLED);  // a laser spot
+  const auto regions = changed_regions(reference, frame);
+  ASSERT_EQ(regions.size(), 1u);
+  const cv::Rect r = regions.front();
+  // The box, grown by the dilation that joins a person's parts (4 px each side).
+  EXPECT_NEAR(r.x, 296, 1);
+  EXPECT_NEAR(r.y, 146, 1);
+  EXPECT_NEAR(r.width, 48, 2);
+  EXPECT_NEAR(r.height, 128, 2);
+  EXPECT_TRUE(changed_regions(reference, noisy_wall(3)).empty());
+}
+
+TEST(ChangedRegions, MismatchedFramesGiveNothing) {
+  EXPECT_TRUE(changed_regions(noisy_wall(1), cv::Mat(240, 320, CV_8UC3)).empty());
+  EXPECT_TRUE(changed_regions(cv::Mat(), noisy_wall(1)).empty());
+}
+
+TEST(ChangedRegions, ZoneHasAWalkingMarginAndAFarBoundFromItsHeight) {
+  const KeepOutZone z = zone_for_changed_region({300, 150, 40, 120}, camera());
+  // Sideways room for a quarter of the person's height, up and down only the outline.
+  EXPECT_DOUBLE_EQ(z.rect_px.x0_px, 300 - (0.25 * 120 + 4));
+  EXPECT_DOUBLE_EQ(z.rect_px.x1_px, 340 + (0.25 * 120 + 4));
+  EXPECT_DOUBLE_EQ(z.rect_px.y1_px, 270 + 4);
+  // 120 px tall at f = 3000 px: no person (2.3 m at most with the box error) is beyond 57.5 m.
+  EXPECT_DOUBLE_EQ(z.far_m, 2.3 * 3000 / 120);
+  EXPECT_EQ(z.near_m, 0.0);
+}
+
+class BeamWatchTest : public ::testing::Test {
+ protected:
+  geom::RigExtrinsics rig = test::nominal_rig();
+  std::shared_ptr<FastClock> clock = std::make_shared<FastClock>();
+  test::SyntheticPlant plant{clock, rig, camera(), {{30.0, -3.0, 3.0, -6.0, 6.0}}, 1};
+  std::shared_ptr<test::FakeVibrometer> ldv =
+      std::make_shared<test::FakeVibrometer>(clock, test::FakeCurve{});
+  SafetyInterlock interlock{rig};
+
+  geom::PanTilt aim_at(Eigen::Vector2d px) {
+    const auto p = plant.seen_at(px);
+    EXPECT_TRUE(p.has_value());
+    return geom::point_beam_at(rig, *p)->ptu;
+  }
+  DeviceSet devices() {
+    DeviceSet d;
+    d.clock = clock;
+    d.ldv = ldv;
+    return d;
+  }
+};
+
+TEST_F(BeamWatchTest, LaserGoesOffWhenSomebodyWalksIntoTheBeamAndBackOnWhenClear) {
+  BeamWatch watch(devices(), interlock);
+  const cv::Mat reference = noisy_wall(1);
+  watch.start(reference, camera(), {});
+  watch.set_beam(aim_at({450, 240}));
+  ASSERT_TRUE(ldv->set_laser(true).ok());
+
+  cv::Mat far_away = noisy_wall(2);  // somebody walking, well left of the beam
+  cv::rectangle(far_away, cv::Rect(100, 150, 40, 120), cv::Scalar(40, 40, 200), cv::FILLED);
+  watch.look(far_away);
+  EXPECT_FALSE(watch.beam_blocked());
+  EXPECT_TRUE(*ldv->laser_on());
+  EXPECT_EQ(interlock.person_zones().size(), 1u);
+
+  cv::Mat in_beam = noisy_wall(3);  // the same person reaching the beam
+  cv::rectangle(in_beam, cv::Rect(430, 150, 40, 120), cv::Scalar(40, 40, 200), cv::FILLED);
+  watch.look(in_beam);
+  EXPECT_TRUE(watch.beam_blocked());
+  EXPECT_FALSE(*ldv->laser_on());
+
+  watch.look(noisy_wall(4));  // gone again
+  EXPECT_FALSE(watch.beam_blocked());
+  EXPECT_TRUE(*ldv->laser_on());
+  EXPECT_TRUE(interlock.person_zones().empty());
+  EXPECT_EQ(watch.looks(), 3);
+}
+
+TEST_F(BeamWatchTest, FixedAndTrackedZonesHoldWithoutChange) {
+  BeamWatch watch(devices(), interlock);
+  KeepOutZone followed{{430, 150, 470, 270}, camera(), 60.0, "person"};
+  watch.start(noisy_wall(1), camera(), {followed});
+  watch.set_beam(aim_at({450, 240}));
+  ASSERT_TRUE(ldv->set_laser(true).ok());
+  watch.look(noisy_wall(2));
+  EXPECT_TRUE(watch.beam_blocked());
+  EXPECT_FALSE(*ldv->laser_on());
+  EXPECT_EQ(interlock.person_zones().size(), 1u);
+}
+
+TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {
+  BeamWatch watch(devices(), interlock);
+  watch.start(noisy_wall(1), camera(), {});
+  watch.set_beam(aim_at({450, 240}));
+  cv::Mat in_beam = noisy_wall(2);
+  cv::rectangle(in_beam, cv::Rect(430, 150, 40, 120), cv::Scalar(40, 40, 200), cv::FILLED);
+  watch.look(in_beam);
+  ASSERT_TRUE(watch.beam_blocked());
+  WatchedVibrometer watched(*ldv, watch);
+  EXPECT_EQ(watched.set_laser(true).code(), StatusCode::out_of_range);
+  EXPECT_FALSE(*ldv->laser_on());
+  EXPECT_TRUE(watched.set_laser(false).ok());
+  watch.look(noisy_wall(3));
+  EXPECT_TRUE(*ldv->laser_on());
+  EXPECT_TRUE(watched.set_laser(true).ok());
+}
+
+TEST_F(BeamWatchTest, ANeverStartedWatchDoesNothing) {
+  BeamWatch idle(devices(), interlock);
+  idle.tick();
+  idle.look(noisy_wall(1));
+  EXPECT_EQ(idle.looks(), 0);
+  EXPECT_TRUE(*ldv->laser_on());
+}
+
+}  // namespace
+}  // namespace ldv::control
