@@ -41,6 +41,7 @@ struct Options {
   bool hog = false;
   std::string dump_dir;  // if set: every frame with truth (green) and track (magenta) boxes
   bool list_errors = false;
+  bool trace = false;  // list every scored frame (not only those with errors)
 };
 
 #ifdef LDV_BENCH_TARGETS_AVAILABLE
@@ -142,10 +143,14 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
       }
       if (k / o.fps < o.warmup_s) continue;
       const int errors = score_frame(boxes, tracks, o.min_truth_pixels, &s);
-      if (errors > 0 && o.list_errors && label == "ours") {
+      if ((errors > 0 || o.trace) && o.list_errors && label == "ours") {
         nlohmann::json row{{"frame", k}, {"time_s", view.time_s}, {"errors", errors}};
         for (const auto& b : boxes) row["truth"].push_back(box_json(b.box));
-        for (const auto& t : tracks) row["tracks"].push_back(box_json(t.box));
+        for (const auto& t : tracks) {
+          row["tracks"].push_back(box_json(t.box));
+          row["track_ids"].push_back(t.id);
+          row["track_appearance"].push_back(t.appearance);
+        }
         error_frames.push_back(row);
       }
     }
@@ -228,6 +233,7 @@ LDV_REGISTER_COMMAND(
       sub.add_flag("--hog", o->hog, "Also run the HOG people detector");
       sub.add_option("--dump-dir", o->dump_dir, "Write every frame with truth and track boxes");
       sub.add_flag("--list-errors", o->list_errors, "List the frames with errors (JSON details)");
+      sub.add_flag("--trace", o->trace, "With --list-errors: list every scored frame");
       return [o](const ldv::cli::Context& ctx) -> int { return run_or_explain(*o, ctx); };
     });
 

@@ -95,6 +95,7 @@ cv::Mat TargetDetector::selective_foreground(const cv::Mat& frame_bgr) {
   // The median of the largest of three |N(0, s)| is about 1.3 s.
   const double sigma = *mid / 1.3;
   const double threshold = std::max(params_.fg_min_dn, params_.fg_sigma * sigma);
+  fg_threshold_ = threshold;
   cv::Mat fg = dmax > threshold;
 
   // Learn everywhere during warm-up; afterwards confirmed tracks are protected.
@@ -113,10 +114,20 @@ cv::Mat TargetDetector::selective_foreground(const cv::Mat& frame_bgr) {
   cv::Mat updated;
   cv::addWeighted(background_, 1.0 - rate, frame_f, rate, 0.0, updated);
   if (frames_ >= params_.warmup_frames && cv::countNonZero(fg) > 0) {
+    cv::Mat slow_fg = fg;
+    if (params_.slow_fg_only_near_tracks) {
+      cv::Mat near = cv::Mat::zeros(frame_bgr.size(), CV_8U);
+      const int m = 4;
+      for (const Track& t : tracks_)
+        near(cv::Rect(t.box.x - m, t.box.y - m, t.box.width + 2 * m, t.box.height + 2 * m) &
+             image_rect)
+            .setTo(255);
+      slow_fg = fg & near;
+    }
     cv::Mat fg_rate;
     cv::addWeighted(background_, 1.0 - params_.bg_rate_foreground, frame_f,
                     params_.bg_rate_foreground, 0.0, fg_rate);
-    fg_rate.copyTo(updated, fg);
+    fg_rate.copyTo(updated, slow_fg);
   }
   if (cv::countNonZero(protect) > 0) {
     cv::Mat slow;
@@ -126,6 +137,70 @@ cv::Mat TargetDetector::selective_foreground(const cv::Mat& frame_bgr) {
   }
   background_ = updated;
   return fg;
+}
+
+void TargetDetector::clear_vacated(const cv::Mat& frame_bgr) {
+  const cv::Rect image_rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+  cv::Mat bg8;
+  bool have_bg8 = false;
+  for (Track& t : tracks_) {
+    const cv::Rect a = t.stand_box & image_rect;
+    if (a.width < 4 || a.height < 8) {
+      t.stand_box = cv::Rect();
+      continue;
+    }
+    // The stand box only matters while the person is leaving it: once their track is centred
+    // outside it, or their ghost there is gone, forget it (else a person who later stands
+    // there again would have their own pixels taken for a ghost).
+    const double cx = t.box.x + 0.5 * t.box.width;
+    const bool fg_here = cv::countNonZero(foreground_(a) > 200) > 0;
+    if (cx < a.x || cx > a.x + a.width || (!t.appearance && !fg_here)) {
+      t.stand_box = cv::Rect();
+      continue;
+    }
+    if (!fg_here) continue;  // still standing
+    if (!have_bg8) {
+      background_.convertTo(bg8, CV_8UC3);
+      have_bg8 = true;
+    }
+    // Where is the person the background learnt inside the stand box now?
+    const int r = params_.vacated_search_px;
+    const cv::Rect w = cv::Rect(a.x - r, a.y - 2, a.width + 2 * r, a.height + 4) & image_rect;
+    if (w.width < a.width || w.height < a.height) continue;
+    cv::Mat res;
+    cv::matchTemplate(frame_bgr(w), bg8(a), res, cv::TM_SQDIFF);
+    cv::Point loc;
+    cv::minMaxLoc(res, nullptr, nullptr, &loc, nullptr);
+    const cv::Point d(w.x + loc.x - a.x, w.y + loc.y - a.y);
+    if (std::abs(d.x) < 1 && std::abs(d.y) < 1) continue;  // not moved (yet)
+    if (std::abs(d.x) > a.width + 2) {
+      t.stand_box = cv::Rect();  // gone from it; what is left is a separate ghost blob
+      continue;
+    }
+    const float thr = static_cast<float>(fg_threshold_);
+    auto close = [thr](const cv::Vec3b& u, const cv::Vec3b& v) {
+      for (int c = 0; c < 3; ++c)
+        if (std::abs(static_cast<int>(u[c]) - static_cast<int>(v[c])) > thr) return false;
+      return true;
+    };
+    for (int y = a.y; y < a.y + a.height; ++y) {
+      for (int x = a.x; x < a.x + a.width; ++x) {
+        if (foreground_.at<uchar>(y, x) <= 200) continue;
+        const cv::Vec3b now = frame_bgr.at<cv::Vec3b>(y, x);
+        // The person shown here now came from (x, y) - d of their learnt picture.
+        const cv::Point from(x - d.x, y - d.y);
+        if (a.contains(from) && close(now, bg8.at<cv::Vec3b>(from))) continue;
+        // The learnt picture here is now shown at (x, y) + d: the person has left this pixel.
+        const cv::Point to(x + d.x, y + d.y);
+        if (!image_rect.contains(to) ||
+            !close(bg8.at<cv::Vec3b>(y, x), frame_bgr.at<cv::Vec3b>(to)))
+          continue;
+        const cv::Vec3b& f = now;
+        background_.at<cv::Vec3f>(y, x) = cv::Vec3f(f[0], f[1], f[2]);
+        foreground_.at<uchar>(y, x) = 0;
+      }
+    }
+  }
 }
 
 void TargetDetector::drop_ghosts(const cv::Mat& frame_bgr) {
@@ -227,6 +302,7 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
       // person who walks away from where they stood during warm-up leaves a ghost right beside
       // them, and merged with it their box is twice as wide. drop_ghosts learns the ghosts into
       // the background and clears them from the foreground.
+      if (params_.clear_vacated) clear_vacated(frame_bgr);
       detections_ = blobs_with_closing(foreground_, std::max(4, params_.min_area_px / 4), 0, 0);
       if (!detections_.empty()) drop_ghosts(frame_bgr);
     }
@@ -293,6 +369,7 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     if (track_used[i]) continue;
     ++tracks_[i].missed_frames;
     tracks_[i].box = predicted[i];
+    tracks_[i].velocity_px_per_frame *= params_.coast_velocity_decay;
   }
   std::erase_if(tracks_, [&](const Track& t) { return t.missed_frames > params_.max_missed; });
   for (std::size_t d = 0; d < detections_.size(); ++d) {
@@ -303,6 +380,11 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     t.birth_centre = cv::Point2d(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
     t.hits = 1;
     t.appearance = from_appearance[d];
+    if (t.appearance) {
+      const int m = params_.stand_margin_px;
+      t.stand_box = cv::Rect(t.box.x - m, t.box.y - m, t.box.width + 2 * m, t.box.height + 2 * m) &
+                    cv::Rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+    }
     tracks_.push_back(t);
   }
 

@@ -31,6 +31,9 @@ struct Track {
   cv::Point2d birth_centre{0.0, 0.0};
   double max_displacement_px = 0.0;  // farthest the centre has been from where it was born
   bool appearance = false;  // born from the appearance (people detector) cue, not from motion
+  // Where an appearance-born person stood while the background model learnt them (empty: none).
+  // When they walk off, their ghost shows up here as foreground, joined to their own blob.
+  cv::Rect stand_box;
 };
 
 // Background model. selective (default): a running mean that is NOT updated inside confirmed
@@ -74,6 +77,28 @@ struct TargetParams {
   double appearance_upscale = 1.5;
   double appearance_threshold = 1.2;  // SVM margin of a people-detector window
   int appearance_every = 3;
+  // Ghost of a person who stood still while the background learnt them: the background model
+  // inside their stand box holds their picture. Once they move, that picture is found again in
+  // the frame (template match, within this many pixels of the stand box); a foreground pixel of
+  // the stand box where the frame does not show the shifted person but the background does is
+  // the ghost, and the background there is re-initialised from the frame.
+  // Off by default: it removes the walk-off ghost at 3.2-4.7 s (seed 3: no errors there), but
+  // over the whole walk it measured precision/recall 0.83/0.83 on seed 3 (0.92/0.92 without):
+  // people who later stand inside an old stand box lose pixels. Not finished.
+  bool clear_vacated = false;
+  int vacated_search_px = 24;
+  int stand_margin_px = 3;  // the stand box is the appearance box grown by this much
+  // Foreground pixels outside every track box (grown by 4 px) learn at bg_rate, not at
+  // bg_rate_foreground: what is left of a ghost must not linger in the model for many seconds
+  // (a person who comes back to where they stood was then invisible to motion).
+  // Off by default: on seeds 3 and 5 it let standing people be learnt into the background
+  // (parts of them outside their box learnt fast), precision fell to 0.87-0.91.
+  bool slow_fg_only_near_tracks = false;
+  // A track that misses its detection keeps this fraction of its velocity per frame (a person
+  // who stops, or whose blob is lost for a frame, does not keep drifting).
+  // 1 (off) by default: 0.5 was measured only together with slow_fg_only_near_tracks, which
+  // made things worse, and there was no time to measure it alone.
+  double coast_velocity_decay = 1.0;
 };
 
 class TargetDetector {
@@ -95,6 +120,8 @@ class TargetDetector {
   TargetParams params_;
   cv::Mat selective_foreground(const cv::Mat& frame_bgr);
   void drop_ghosts(const cv::Mat& frame_bgr);
+  void clear_vacated(const cv::Mat& frame_bgr);
+  double fg_threshold_ = 0.0;  // this frame's foreground threshold (grey levels)
 
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
   cv::Mat background_;  // selective model, CV_32FC3
