@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -791,15 +792,16 @@ int run_sim(const Options& o, const ldv::cli::Context& ctx) {
     };
     const auto tj = tri(joint, k), tb = tri(base, k), tc = tri(conv, k),
                ti = tri(true_rig, truth.intrinsics(m->zoom_position));
-    if (!tj || !tb || !tc || !ti) return std::nullopt;
+    if (!tj || !tc || !ti) return std::nullopt;
     Triple t;
     t.truth_m = st.hit.distance_m;
     t.joint_m = tj->distance_m;
-    t.base_m = tb->distance_m;
+    // The paper's one-pass rig can miss far targets (rays that do not meet): counted as missed.
+    t.base_m = tb ? tb->distance_m : std::numeric_limits<double>::quiet_NaN();
     t.conv_m = tc->distance_m;
     t.ideal_m = ti->distance_m;
     t.joint_p = tj->point_in_ldv;
-    t.base_p = tb->point_in_ldv;
+    t.base_p = tb ? tb->point_in_ldv : tj->point_in_ldv;
     t.ideal_p = ti->point_in_ldv;
     const auto ray = geom::laser_ray(joint, m->ptu_pan_rad, m->ptu_tilt_rad);
     t.baseline_m = (ray->virtual_source_in_ldv - joint.camera_t_in_ldv_m).norm();
@@ -859,7 +861,7 @@ int run_sim(const Options& o, const ldv::cli::Context& ctx) {
     double dsum = 0, bsum = 0;
     for (const Triple& t : per[ti]) {
       aj.add(t.joint_m - t.truth_m);
-      ab.add(t.base_m - t.truth_m);
+      if (std::isfinite(t.base_m)) ab.add(t.base_m - t.truth_m);
       ac.add(t.conv_m - t.truth_m);
       ai.add(t.ideal_m - t.truth_m);
       dsum += t.truth_m;
@@ -874,7 +876,8 @@ int run_sim(const Options& o, const ldv::cli::Context& ctx) {
     const double eq9 = m.absolute_error_m(d);
     geom::DepthErrorModel m0 = m;
     m0.ptu_resolution_rad = 0.0;
-    const double ratio = aj.rms() / eq9, gain = ab.rms() / std::max(1e-12, aj.rms());
+    // A baseline that missed every point here has no rms: its gain is not scored at this row.
+    const double ratio = aj.rms() / eq9, gain = ab.n ? ab.rms() / std::max(1e-12, aj.rms()) : 1e300;
     const double gain_conv = ac.rms() / std::max(1e-12, aj.rms());
     const bool in_range = d <= 100.0;  // the 5-100 m; 120 m is reported, not scored
     if (in_range) {
@@ -896,6 +899,7 @@ int run_sim(const Options& o, const ldv::cli::Context& ctx) {
                     {"joint_rms_m", aj.rms()},
                     {"baseline_rms_m", ab.rms()},
                     {"converged_baseline_rms_m", ac.rms()},
+                    {"baseline_points", ab.n},
                     {"truth_rig_rms_m", ai.rms()},
                     {"scored", in_range}});
   }
