@@ -8,6 +8,7 @@
 
 #include "ldv/control/mission.h"
 #include "ldv/sim/scene.h"
+#include "ldv/sim/sim_camera.h"
 #include "ldv/sim/sim_devices.h"
 #include "ldv/sim/sim_ldv.h"
 #include "ldv/sim/truth.h"
@@ -54,6 +55,62 @@ TEST(MissionSim, ReachesListeningWithoutEverMeasuringOnThePerson) {
   EXPECT_GT(r.detection_to_listening_s(), 0.0);
   EXPECT_FALSE(seen.empty());
   for (const Seen& x : seen) EXPECT_FALSE(x.person) << "a candidate was measured on the person";
+}
+
+// The overlays the engine publishes come from the mission's hooks: person tracks that cover the
+// person the simulator draws, the zoomed view's regions, and laser spots where the truth puts them.
+TEST(MissionSim, OverlayHooksShowTracksRegionsAndSpotsWhereTheTruthIs) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  ASSERT_TRUE(d.complete());
+  auto* camera = dynamic_cast<sim::SimPtzCamera*>(d.camera.get());
+  ASSERT_NE(camera, nullptr);
+  const sim::Truth truth(world);
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  MissionOptions o;
+  o.duration_s = 30;
+  o.max_listen_s = 0.5;
+  int track_updates = 0, tracks_on_person = 0, tracks_elsewhere = 0, region_sets = 0, spots = 0;
+  int spots_checked = 0;
+  std::size_t regions_seen = 0;
+  MissionHooks hooks;
+  hooks.on_tracks = [&](const std::vector<Track>& tracks) {
+    ++track_updates;
+    const auto boxes = truth.person_boxes(camera->last_view());
+    for (const Track& t : tracks) {
+      const cv::Rect box(cv::Point(int(t.top_left.x_px), int(t.top_left.y_px)),
+                         cv::Point(int(t.bottom_right.x_px), int(t.bottom_right.y_px)));
+      bool on_person = false;
+      for (const auto& b : boxes)
+        if (!b.box.empty() && (box & b.box).area() > 0.3 * std::min(box.area(), b.box.area()))
+          on_person = true;
+      ++(on_person ? tracks_on_person : tracks_elsewhere);
+    }
+  };
+  hooks.on_regions = [&](const std::vector<Region>& regions) {
+    if (regions.empty()) return;
+    ++region_sets;
+    regions_seen = regions.size();
+    for (const Region& r : regions) EXPECT_GE(r.outline.size(), 3u) << "region " << r.id;
+  };
+  hooks.on_spot = [&](const Eigen::Vector2d& px) {
+    ++spots;
+    const auto t = truth.spot_now(camera->last_view());
+    if (!t.visible) return;
+    ++spots_checked;
+    EXPECT_LT((t.pixel - px).norm(), 2.0)
+        << "spot at " << px.transpose() << ", truth " << t.pixel.transpose();
+  };
+  const MissionReport r = run_mission(d, calib, o, hooks);
+  ASSERT_TRUE(r.status.ok()) << r.status.to_string();
+  EXPECT_GT(track_updates, 0);
+  EXPECT_GT(tracks_on_person, 0);
+  EXPECT_LE(tracks_elsewhere, tracks_on_person / 10) << tracks_on_person << " on the person";
+  EXPECT_GE(region_sets, 1);
+  EXPECT_GT(regions_seen, 3u);
+  EXPECT_GT(spots, 0);
+  EXPECT_GT(spots_checked, 0);
 }
 
 TEST(MissionSim, InterlockRefusesToPutTheBeamOnAPersonBox) {

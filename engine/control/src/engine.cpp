@@ -381,6 +381,10 @@ void Engine::do_mission(std::stop_token stop) {
     publish(false);
   };
   hooks.on_log = [&](const std::string& level, const std::string& text) { log(level, text); };
+  // Overlays: published with the next frame's snapshot.
+  hooks.on_tracks = [&](const std::vector<Track>& tracks) { state_.tracks = tracks; };
+  hooks.on_regions = [&](const std::vector<Region>& regions) { state_.regions = regions; };
+  hooks.on_spot = [&](const Eigen::Vector2d& px) { state_.detected_spot = Pixel{px.x(), px.y()}; };
   hooks.on_selection = [&](const MissionSelection& sel) {
     state_.candidates.clear();
     for (std::size_t i = 0; i < sel.candidates.size(); ++i) {

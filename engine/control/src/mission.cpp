@@ -33,6 +33,29 @@ const vision::Track* largest_confirmed(const std::vector<vision::Track>& tracks)
   return best;
 }
 
+std::vector<Track> to_tracks(const std::vector<vision::Track>& tracks) {
+  std::vector<Track> out;
+  for (const auto& t : tracks)
+    if (t.confirmed)
+      out.push_back(
+          {t.id, {double(t.box.x), double(t.box.y)}, {double(t.box.br().x), double(t.box.br().y)}});
+  return out;
+}
+
+std::vector<Region> to_regions(const vision::Segmentation& seg) {
+  std::vector<Region> out;
+  for (const auto& r : seg.regions) {
+    if (r.outline.empty()) continue;  // small regions carry no outline to draw
+    Region v;
+    v.id = r.id;
+    v.area_px = r.area_px;
+    v.centroid = {r.centroid_px.x(), r.centroid_px.y()};
+    for (const auto& p : r.outline) v.outline.push_back({double(p.x), double(p.y)});
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
 struct PersonView {
   cv::Rect box;
   CameraPose camera;
@@ -103,6 +126,7 @@ class Mission {
       auto frame = grab();
       if (!frame) return frame.status();
       const auto tracks = detector.update(*frame);
+      if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
       if (const vision::Track* best = largest_confirmed(tracks)) return PersonView{best->box, cam};
     }
     return Status(StatusCode::timeout, "no person seen");
@@ -209,6 +233,7 @@ class Mission {
                               ? point_model(plant, calib_, *d_.clock, req, {}, stop_)
                               : point_paper(plant, calib_, *d_.clock, req, {}, stop_);
     if (out.spot) last_range_ = out.spot->distance_m;
+    if (out.spot_px && h_.on_spot) h_.on_spot(*out.spot_px);
     if (out.status.code() == StatusCode::out_of_range) ++rep_.refused_moves;
     return out;
   }
@@ -311,6 +336,7 @@ class Mission {
     laser_on_if_clear();
     if (!frame) return frame.status();
     const vision::Segmentation seg = vision::segment_fast(*frame);
+    if (h_.on_regions) h_.on_regions(to_regions(seg));
     vision::SurfaceParams sp;
     sp.max_candidates = o_.max_candidates;
     const auto ranked = vision::rank_surfaces(seg, {person.box}, sp);
@@ -399,6 +425,9 @@ class Mission {
       // The view the watch knows is about to go: no beam until the next selection guards it.
       watch_.stop();
       (void)d_.ldv->set_laser(false);
+      // The overlays belong to the view that is about to go.
+      if (h_.on_regions) h_.on_regions({});
+      if (h_.on_tracks) h_.on_tracks({});
       if (Status s = zoom_on(*person); !s.ok()) return s;
       PersonView view = map_person(*person);
       step("zoom", t);
@@ -414,6 +443,7 @@ class Mission {
         rep_.selections.push_back({});
         rep_.selections.back().started_s = t;
         // Look again from the wide view.
+        if (h_.on_regions) h_.on_regions({});
         if (Status s = d_.camera->set_zoom(0); !s.ok()) return s;
         person = detect_person(o_.detect_timeout_s);
         if (!person) return person.status();
@@ -451,6 +481,7 @@ class Mission {
       auto frame = grab();
       if (!frame) continue;
       const auto tracks = detector.update(*frame);
+      if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
       // Every confirmed track is a zone besides what the watch sees move (a person who stopped
       // still is no longer a change against the reference but is still tracked).
       std::vector<KeepOutZone> tracked;

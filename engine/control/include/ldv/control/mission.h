@@ -115,6 +115,12 @@ struct MissionHooks {
   // found (benchmarks read the simulator's truth here).
   std::function<void(std::size_t selection, const MissionCandidate&)> on_measured;
   std::function<void(const std::string& level, const std::string& text)> on_log;
+  // Overlays for a live view (the engine's snapshots), in the current camera image: the person
+  // tracks after each detector update, the segmentation's regions of the zoomed view (empty when
+  // the view changes), and the laser spot each pointing ended on.
+  std::function<void(const std::vector<Track>&)> on_tracks;
+  std::function<void(const std::vector<Region>&)> on_regions;
+  std::function<void(const Eigen::Vector2d& spot_px)> on_spot;
 };
 
 MissionReport run_mission(const DeviceSet& devices, const geom::RigCalibration& calibration,
