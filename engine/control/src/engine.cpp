@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "ldv/control/engine_wizard.h"
 #include "ldv/control/mission.h"
 
 #if __has_include("ldv/vision/spot.h")
@@ -443,6 +444,10 @@ void Engine::execute(const Command& command, std::stop_token stop) {
             if (s.ok()) s = devices_.camera->set_zoom(c.zoom_position);
             if (!s.ok()) log("error", "camera: " + s.to_string());
           }
+        } else if constexpr (std::is_same_v<T, Wizard>) {
+          wizard().execute(c, stop);
+        } else if constexpr (std::is_same_v<T, WizardPick>) {
+          wizard().pick(c, stop);
         } else if constexpr (std::is_same_v<T, Focus>) {
           do_focus(c.strategy, stop);
         } else if constexpr (std::is_same_v<T, SetFocusStep>) {
@@ -479,6 +484,35 @@ void Engine::execute(const Command& command, std::stop_token stop) {
         }
       },
       command);
+}
+
+// The calibration wizard, made on its first command (it runs on the engine thread).
+EngineWizard& Engine::wizard() {
+  if (wizard_) return *wizard_;
+  wizard_ = [&] {
+    EngineWizardHost wizard_host;  // the calibration wizard's view of the engine
+    wizard_host.devices = devices_;
+    wizard_host.move_ptu = [this](geom::PanTilt target, std::stop_token stop) {
+      return plant_.move_ptu(target, stop);
+    };
+    wizard_host.calibration = [this]() -> const geom::RigCalibration& { return calib_; };
+    wizard_host.use_calibration = [this](const geom::RigCalibration& c) { use_calibration(c); };
+    wizard_host.publish = [this] { publish(false); };
+    wizard_host.log = [this](const std::string& l, const std::string& t) { log(l, t); };
+    wizard_host.view = &state_.wizard;
+    return std::make_unique<EngineWizard>(std::move(wizard_host), o_.wizard);
+  }();
+  return *wizard_;
+}
+
+// The calibration wizard's Load: pointing, focusing, the interlock and the mission use it from now.
+void Engine::use_calibration(const geom::RigCalibration& calibration) {
+  calib_ = calibration;
+  interlock_.set_rig(calib_.extrinsics);
+  plant_.set_focus_law(calib_.focus);
+  focus_memory_ = FocusMemory{};  // its offsets were from the old focus law
+  last_spot_.reset();             // triangulated with the old rig
+  log("info", "calibration now: " + calib_.source);
 }
 
 }  // namespace ldv::control

@@ -37,6 +37,10 @@ PixelRect inflate(const PixelRect& r, double m) {
 SafetyInterlock::SafetyInterlock(geom::RigExtrinsics rig, InterlockOptions options)
     : rig_(std::move(rig)), o_(options) {}
 
+void SafetyInterlock::set_rig(geom::RigExtrinsics rig) {
+  std::lock_guard lock(mutex_);
+  rig_ = std::move(rig);
+}
 void SafetyInterlock::add_no_go(KeepOutZone zone) {
   std::lock_guard lock(mutex_);
   no_go_.push_back(std::move(zone));

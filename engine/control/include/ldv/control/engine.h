@@ -22,9 +22,13 @@
 
 namespace ldv::control {
 
+class EngineWizard;  // engine_wizard.h: the calibration wizard's device work
+struct WizardSetup;
+
 enum class PointingMethod { paper, model };
 
 struct EngineOptions {
+  std::shared_ptr<WizardSetup> wizard;  // calibration wizard (app); null: built from calibration
   FocusStrategy focus = FocusStrategy::fast;
   PointingMethod pointing = PointingMethod::model;
   double tick_period_s = 1.0 / 15.0;  // device time between snapshots when idle
@@ -52,6 +56,8 @@ class DevicePlant final : public PointingPlant {
   void expect_spot_at_range(double range_m) override;
   // The last laser-on frame the detector looked at.
   const cv::Mat& last_frame() const { return last_on_; }
+  // A newly loaded calibration's focus law (the calibration wizard's Load).
+  void set_focus_law(std::optional<geom::FocusLaw> law) { focus_law_ = law; }
 
  private:
   DeviceSet devices_;
@@ -80,6 +86,8 @@ class Engine {
   // The latest published snapshot (never null after construction).
   SnapshotPtr snapshot() const { return snapshot_.load(); }
   const SafetyInterlock& interlock() const { return interlock_; }
+  // The calibration in use (the wizard's Load replaces it). Not while the thread runs.
+  const geom::RigCalibration& calibration() const { return calib_; }
 
   // Runs one command synchronously on the caller's thread (tests, headless tools). Not while the
   // thread runs.
@@ -96,6 +104,8 @@ class Engine {
   void do_move_ptu(geom::PanTilt target, std::stop_token stop);
   void do_seed(const SeedLaserSpot& seed, std::stop_token stop);
   void do_mission(std::stop_token stop);
+  void use_calibration(const geom::RigCalibration& calibration);  // the wizard's Load
+  EngineWizard& wizard();                                         // made on first use
 
   DeviceSet devices_;
   geom::RigCalibration calib_;
@@ -117,6 +127,7 @@ class Engine {
   std::stop_source action_stop_;
   std::atomic<std::shared_ptr<const Snapshot>> snapshot_;
   std::jthread thread_;
+  std::unique_ptr<EngineWizard> wizard_;  // the calibration wizard (Wizard, WizardPick)
 };
 
 }  // namespace ldv::control

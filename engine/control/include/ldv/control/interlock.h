@@ -49,6 +49,8 @@ class SafetyInterlock {
  public:
   explicit SafetyInterlock(geom::RigExtrinsics rig, InterlockOptions options = {});
 
+  // A new calibration's rig (the wizard's Load); the zones stay.
+  void set_rig(geom::RigExtrinsics rig);
   void add_no_go(KeepOutZone zone);
   void clear_no_go();
   // Replaces the person zones (the tracker's latest boxes).
