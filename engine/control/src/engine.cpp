@@ -144,6 +144,10 @@ Engine::Engine(DeviceSet devices, geom::RigCalibration calibration, EngineOption
       interlock_(calib_.extrinsics, o_.interlock),
       plant_(devices_, interlock_, o_.ptu_speed_rad_s, calib_.focus) {
   state_.mission_phase = "idle";
+  audio_ = std::make_unique<EngineAudio>(
+      devices_, o_.audio_sink, [this](const std::string& l, const std::string& t) { log(l, t); },
+      o_.audio);
+  audio_->refresh(state_.audio, state_.devices, 0.0);
   snapshot_.store(std::make_shared<const Snapshot>(state_));
   log("info", "engine ready; calibration: " + calib_.source);
 }
@@ -166,6 +170,7 @@ void Engine::stop() {
   }
   queue_cv_.notify_all();
   thread_.join();
+  audio_->stop_recording(state_.audio, "closed: engine stopped");  // final WAV headers
 }
 
 void Engine::push(Command command) {
@@ -190,7 +195,7 @@ void Engine::run(std::stop_token stop) {
     std::optional<Command> cmd;
     {
       std::unique_lock lock(queue_mutex_);
-      if (queue_.empty()) {
+      if (queue_.empty() && !audio_->idle_listening()) {  // listening: the audio_ read paces
         // Idle: wait a tick (real time; device time advances by the devices' own calls).
         queue_cv_.wait_for(lock, stop, std::chrono::duration<double>(o_.tick_period_s),
                            [&] { return !queue_.empty(); });
@@ -210,6 +215,8 @@ void Engine::run(std::stop_token stop) {
       }
       execute(*cmd, action);
       last_poll_s_.reset();  // show the command's effect in the next snapshot
+    } else if (audio_->idle_listening()) {
+      audio_->idle_tick(state_.audio, state_.devices);
     }
     publish(true);
   }
@@ -238,6 +245,7 @@ void Engine::publish(bool grab_frame) {
   ++tick_;
   state_.tick = tick_;
   if (devices_.clock) state_.device_time_s = devices_.clock->now_s();
+  audio_->refresh(state_.audio, state_.devices, state_.device_time_s);
   DeviceStates& d = state_.devices;
   // Polling the device states is seven device calls (about 0.1 s of serial round trips in
   // device time, real time on a real-time clock). Polling on every publish held the snapshot
@@ -360,6 +368,7 @@ void Engine::do_pick(const PickSurface& pick, std::stop_token stop) {
   }
   do_focus(o_.focus, stop);
   state_.mission_phase = "listening";
+  audio_->begin_idle_listening();  // idle ticks read the velocity source until the next action
 }
 
 // Automatic mode: the mission runs on the engine thread until cancelled (CancelCurrent or
@@ -382,6 +391,9 @@ void Engine::do_mission(std::stop_token stop) {
     publish(false);
   };
   hooks.on_log = [&](const std::string& level, const std::string& text) { log(level, text); };
+  hooks.on_velocity = [&](const VelocityBlock& b) {  // live audio_ while listening
+    audio_->on_block(b, state_.audio, state_.devices);
+  };
   // Overlays: published with the next frame's snapshot.
   hooks.on_tracks = [&](const std::vector<Track>& tracks) { state_.tracks = tracks; };
   hooks.on_regions = [&](const std::vector<Region>& regions) { state_.regions = regions; };
@@ -433,6 +445,7 @@ void Engine::do_seed(const SeedLaserSpot& seed, std::stop_token stop) {
 }
 
 void Engine::execute(const Command& command, std::stop_token stop) {
+  audio_->before_command(command);  // another action ends manual listening
   std::visit(
       [&](const auto& c) {
         using T = std::decay_t<decltype(c)>;
@@ -462,6 +475,7 @@ void Engine::execute(const Command& command, std::stop_token stop) {
           if (devices_.ldv)
             if (Status s = devices_.ldv->set_velocity_range(c.mm_s_per_v); !s.ok())
               log("error", "velocity range: " + s.to_string());
+          audio_->sync_velocity_range();  // the range the LDV now reports scales the audio
         } else if constexpr (std::is_same_v<T, AddNoGoZone>) {
           interlock_.add_no_go({c.rect_px, camera_pose(), std::numeric_limits<double>::infinity(),
                                 "no-go " + std::to_string(interlock_.no_go_zones().size() + 1)});
@@ -479,6 +493,12 @@ void Engine::execute(const Command& command, std::stop_token stop) {
           if (c.on) do_mission(stop);
         } else if constexpr (std::is_same_v<T, CancelCurrent>) {
           log("info", "cancelled");
+        } else if constexpr (std::is_same_v<T, SetPlayback>) {
+          audio_->set_playback(c, state_.audio);
+        } else if constexpr (std::is_same_v<T, StartRecording>) {
+          audio_->start_recording(c, state_.audio, state_.devices);
+        } else if constexpr (std::is_same_v<T, StopRecording>) {
+          audio_->stop_recording(state_.audio);
         } else {
           log("warn", "command not handled by the control engine yet");
         }

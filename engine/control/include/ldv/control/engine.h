@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "ldv/control/commands.h"
+#include "ldv/control/engine_audio.h"
 #include "ldv/control/focus.h"
 #include "ldv/control/interlock.h"
 #include "ldv/control/pointing.h"
@@ -36,6 +37,8 @@ struct EngineOptions {
   double scene_near_m = 2.0, scene_far_m = 200.0;
   InterlockOptions interlock;
   std::size_t max_log_lines = 200;
+  AudioSinkFactory audio_sink;  // where live audio plays (empty: a null sink on the clock)
+  EngineAudioOptions audio;
 };
 
 // The PointingPlant of the real (or simulated) devices: PTU moves through the interlock, the spot
@@ -118,7 +121,8 @@ class Engine {
   Snapshot state_;
   std::optional<geom::Triangulation> last_spot_;
   std::uint64_t tick_ = 0;
-  std::optional<double> last_poll_s_;  // device time of the last device-state poll (none: poll)
+  std::optional<double> last_poll_s_;   // device time of the last device-state poll (none: poll)
+  std::unique_ptr<EngineAudio> audio_;  // live audio: pipeline, sink, meters, recording
 
   std::mutex queue_mutex_;
   std::condition_variable_any queue_cv_;
