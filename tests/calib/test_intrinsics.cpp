@@ -101,6 +101,56 @@ TEST(Intrinsics, BoardPoseGivesThePlane) {
   EXPECT_LT(pose->reprojection_rms_px, 0.3);
 }
 
+TEST(Intrinsics, ReportsThePrincipalPointsSpreadAndHoldsItWhenGiven) {
+  BoardSpec b;
+  b.square_m = 0.05;
+  geom::Intrinsics k;
+  k.fx_px = k.fy_px = 900.0;
+  k.cx_px = 322.0;
+  k.cy_px = 236.0;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> ang(-0.45, 0.45), off(-0.08, 0.08);
+  std::vector<std::vector<cv::Point2f>> views;
+  for (int tries = 0; views.size() < 8 && tries < 40; ++tries) {
+    const cv::Vec3d rvec(ang(rng), ang(rng), 0.1 * ang(rng));
+    const cv::Vec3d tvec(-0.2 + off(rng), -0.12 + off(rng), 0.9 + 2.0 * off(rng));
+    const BoardDetection det = detect_board(render(b, k, rvec, tvec), b);
+    if (det.found) views.push_back(det.corners_px);
+  }
+  ASSERT_GE(views.size(), 6u);
+  const cv::Size size(k.width_px, k.height_px);
+  const ZoomCalibration free_fit = calibrate_zoom(0, views, b, size);
+  ASSERT_TRUE(free_fit.ok()) << free_fit.error;
+  EXPECT_GT(free_fit.cx_sigma_px, 0.0);
+  EXPECT_GT(free_fit.cy_sigma_px, 0.0);
+  EXPECT_LT(free_fit.cx_sigma_px, 5.0);
+  geom::Intrinsics held = free_fit.entry.intrinsics;
+  held.cx_px += 1.5;
+  const ZoomCalibration fixed = calibrate_zoom(0, views, b, size, &held);
+  ASSERT_TRUE(fixed.ok()) << fixed.error;
+  EXPECT_DOUBLE_EQ(fixed.entry.intrinsics.cx_px, held.cx_px);
+  EXPECT_DOUBLE_EQ(fixed.cx_sigma_px, 0.0);
+}
+
+TEST(Intrinsics, SharedPrincipalPointIsTheInverseVarianceMean) {
+  ZoomCalibration a, c, failed, held;
+  a.entry.intrinsics.cx_px = 320.0;
+  a.entry.intrinsics.cy_px = 240.0;
+  a.cx_sigma_px = a.cy_sigma_px = 1.0;
+  c.entry.intrinsics.cx_px = 330.0;
+  c.entry.intrinsics.cy_px = 230.0;
+  c.cx_sigma_px = 3.0;  // weight 1/9 of a's
+  c.cy_sigma_px = 1.0;  // the same weight as a's
+  failed.error = "no views";
+  failed.cx_sigma_px = failed.cy_sigma_px = 0.1;
+  held.entry.intrinsics.cx_px = 999;  // held principal point: no sigma, no say
+  const auto pp = shared_principal_point({a, c, failed, held});
+  ASSERT_TRUE(pp.has_value());
+  EXPECT_NEAR(pp->x(), (320.0 + 330.0 / 9.0) / (1.0 + 1.0 / 9.0), 1e-9);
+  EXPECT_NEAR(pp->y(), 235.0, 1e-9);
+  EXPECT_FALSE(shared_principal_point({failed, held}).has_value());
+}
+
 TEST(Intrinsics, TooFewViewsIsAnError) {
   const ZoomCalibration zc = calibrate_zoom(0, {}, BoardSpec{}, cv::Size(640, 480));
   EXPECT_FALSE(zc.ok());

@@ -62,6 +62,14 @@ TEST(Wizard, RunsEveryStepOnSyntheticData) {
     const double f = w.calibration().intrinsics.at(z).fx_px, ft = s.intrinsics.at(z).fx_px;
     EXPECT_NEAR(f, ft, 0.02 * ft) << "zoom " << z;
   }
+  // One principal point for every zoom (WizardConfig::shared_principal_point), near the truth.
+  const geom::Intrinsics wide = w.calibration().intrinsics.at(0);
+  for (int z : cfg.zooms) {
+    EXPECT_DOUBLE_EQ(w.calibration().intrinsics.at(z).cx_px, wide.cx_px) << "zoom " << z;
+    EXPECT_DOUBLE_EQ(w.calibration().intrinsics.at(z).cy_px, wide.cy_px) << "zoom " << z;
+  }
+  EXPECT_NEAR(wide.cx_px, s.intrinsics.at(0).cx_px, 3.0);
+  EXPECT_NEAR(wide.cy_px, s.intrinsics.at(0).cy_px, 3.0);
 
   // Extrinsics.
   EXPECT_EQ(w.status().step_name, "extrinsics");

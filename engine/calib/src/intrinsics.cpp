@@ -73,8 +73,16 @@ ZoomCalibration calibrate_zoom(int zoom_position,
   // One radial term: a PTZ zoom lens's k2 is small and, from a few board views, mostly fits the
   // corner noise (session 1's free k2 came out 40-1000x too large and dragged the principal point).
   int flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3;
-  double rms = cv::calibrateCamera(objs, views, image_size, k, d, rvecs, tvecs, flags);
+  cv::Mat std_intrinsics, std_extrinsics, per_view;
+  double rms = cv::calibrateCamera(objs, views, image_size, k, d, rvecs, tvecs, std_intrinsics,
+                                   std_extrinsics, per_view, flags);
+  // stdDeviationsIntrinsics: fx, fy, cx, cy, k1, ...
+  if (std_intrinsics.rows >= 4) {
+    out.cx_sigma_px = std_intrinsics.at<double>(2);
+    out.cy_sigma_px = std_intrinsics.at<double>(3);
+  }
   if (principal_point_from) {
+    out.cx_sigma_px = out.cy_sigma_px = 0.0;
     const double f = k.at<double>(0, 0);
     k = camera_matrix(*principal_point_from);
     k.at<double>(0, 0) = f;
@@ -114,6 +122,20 @@ ZoomCalibration calibrate_zoom(int zoom_position,
     out.error = "intrinsics at zoom " + std::to_string(zoom_position) + ": calibrateCamera failed";
   }
   return out;
+}
+
+std::optional<Eigen::Vector2d> shared_principal_point(
+    const std::vector<ZoomCalibration>& free_fits) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero(), weight = Eigen::Vector2d::Zero();
+  for (const ZoomCalibration& z : free_fits) {
+    if (!z.ok() || !(z.cx_sigma_px > 0.0) || !(z.cy_sigma_px > 0.0)) continue;
+    const Eigen::Vector2d w(1.0 / (z.cx_sigma_px * z.cx_sigma_px),
+                            1.0 / (z.cy_sigma_px * z.cy_sigma_px));
+    sum += w.cwiseProduct(Eigen::Vector2d(z.entry.intrinsics.cx_px, z.entry.intrinsics.cy_px));
+    weight += w;
+  }
+  if (!(weight.minCoeff() > 0.0)) return std::nullopt;
+  return Eigen::Vector2d(sum.x() / weight.x(), sum.y() / weight.y());
 }
 
 std::optional<BoardPose> estimate_board_pose(const std::vector<cv::Point2f>& corners_px,

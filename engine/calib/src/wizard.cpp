@@ -269,19 +269,38 @@ Status CalibrationWizard::next() {
       std::vector<int> zooms = config_.zooms;
       std::sort(zooms.begin(), zooms.end());
       std::optional<geom::Intrinsics> widest;
-      for (int z : zooms) {
-        std::vector<std::vector<cv::Point2f>> v;
+      std::vector<std::vector<std::vector<cv::Point2f>>> views_of(zooms.size());
+      std::vector<ZoomCalibration> locating;  // free principal point, within 2x the widest's f
+      for (std::size_t i = 0; i < zooms.size(); ++i) {
         for (const auto& [zoom, corners] : views_)
-          if (zoom == z) v.push_back(corners);
-        ZoomCalibration zc = calibrate_zoom(z, v, config_.board, config_.image_size);
+          if (zoom == zooms[i]) views_of[i].push_back(corners);
+        ZoomCalibration zc =
+            calibrate_zoom(zooms[i], views_of[i], config_.board, config_.image_size);
         if (zc.ok() && widest && zc.entry.intrinsics.fx_px > 2.0 * widest->fx_px) {
-          zc = calibrate_zoom(z, v, config_.board, config_.image_size, &*widest);
+          zc = calibrate_zoom(zooms[i], views_of[i], config_.board, config_.image_size, &*widest);
+        } else if (zc.ok()) {
+          locating.push_back(zc);
         }
         if (zc.ok() && !widest) widest = zc.entry.intrinsics;
         if (!zc.ok()) return fail(Status(StatusCode::invalid_argument, zc.error));
+        zoom_results_.push_back(zc);
+      }
+      if (config_.shared_principal_point && widest) {
+        if (const auto pp = shared_principal_point(locating)) {
+          geom::Intrinsics held = *widest;
+          held.cx_px = pp->x();
+          held.cy_px = pp->y();
+          for (std::size_t i = 0; i < zooms.size(); ++i) {
+            ZoomCalibration zc =
+                calibrate_zoom(zooms[i], views_of[i], config_.board, config_.image_size, &held);
+            if (!zc.ok()) return fail(Status(StatusCode::invalid_argument, zc.error));
+            zoom_results_[i] = zc;
+          }
+        }
+      }
+      for (const ZoomCalibration& zc : zoom_results_) {
         residuals_.push_back(zc.entry.reprojection_rms_px);
         entries.push_back(zc.entry);
-        zoom_results_.push_back(zc);
       }
       calibration_.intrinsics = geom::ZoomIntrinsicsTable(entries);
       summary_ = "intrinsics at " + std::to_string(entries.size()) + " zooms, worst rms " +

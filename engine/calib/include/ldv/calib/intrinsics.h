@@ -32,6 +32,8 @@ struct ZoomCalibration {
   geom::ZoomIntrinsics entry;  // intrinsics and RMS reprojection error at this zoom
   int views = 0;
   std::vector<double> per_view_rms_px;
+  // Standard deviation of the principal point from calibrateCamera (0 when it was held fixed).
+  double cx_sigma_px = 0.0, cy_sigma_px = 0.0;
   std::string error;  // empty on success
   bool ok() const { return error.empty(); }
 };
@@ -44,6 +46,14 @@ ZoomCalibration calibrate_zoom(int zoom_position,
                                const std::vector<std::vector<cv::Point2f>>& views,
                                const BoardSpec& board, cv::Size image_size,
                                const geom::Intrinsics* principal_point_from = nullptr);
+
+// One principal point for every zoom, as a PTZ zoom lens nearly keeps it (and as the extrinsic
+// solve, which absorbs a principal-point error into the camera's rotation, needs: a point that
+// moved between zooms would be a rotation the solve only sees at the zooms its boards used).
+// The inverse-variance mean of the zooms that located it (their free-principal-point
+// calibrations); every zoom is then calibrated again with it held. Empty when no zoom located it.
+std::optional<Eigen::Vector2d> shared_principal_point(
+    const std::vector<ZoomCalibration>& free_fits);
 
 struct BoardPose {
   geom::Rigid3 camera_from_board;

@@ -28,6 +28,9 @@ struct WizardConfig {
   BoardSpec board;
   std::vector<int> zooms;  // intrinsics at these zoom positions (the issue asks for six or more)
   cv::Size image_size{640, 480};
+  // One principal point for all zooms (shared_principal_point in intrinsics.h); false: each zoom
+  // within 2x the widest focal length keeps its own, narrower ones take the widest's.
+  bool shared_principal_point = true;
   int min_views_per_zoom = 4;
   int min_boards = 3;  // extrinsics: board placements
   int min_spots = 40;  // ... and laser spots over all of them
