@@ -3,8 +3,9 @@
 // the operator assist, every step through to Save and Load; and the errors an operator can cause
 // (Accept without a board, a click outside the image, Save to a bad path, Load of a malformed
 // file), which must end in last_error and never in a crash. The configuration is reduced (three
-// zooms, three views each, 4x4 spots on four boards, four targets, a 4x4 plane grid) so that the
-// test stays short. The simulator's truth is read here only to check the results.
+// zooms, three views each, 4x4 spots on three boards (after a cancelled one), four targets, a 3x3
+// plane grid) so that the test stays short. The simulator's truth is read here only to check the
+// results.
 #if __has_include("ldv/sim/sim_devices.h") && __has_include("ldv/calib/sim_operator.h")
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -53,7 +54,7 @@ struct Lab {
     c.min_boards = 3;
     c.min_spots = 30;
     c.min_focus_samples = 4;
-    c.min_plane_points = 12;
+    c.min_plane_points = 8;
     setup->procedure.views_per_zoom = 3;
     setup->procedure.boards = 4;
     setup->procedure.spots_per_side = 4;
@@ -61,7 +62,7 @@ struct Lab {
     if (with_assist) {
       auto op = std::make_shared<calib::sim_harness::SimOperator>(world);
       op->focus_target_ids = {21, 27, 33, 36};  // 10, 30, 60, 80 m
-      op->plane_grid = 4;
+      op->plane_grid = 3;
       setup->assist = op;
     }
     EngineOptions o;
@@ -205,21 +206,35 @@ TEST(EngineWizard, RunsEveryStepWithTheSimulatorsHandsThenSavesAndLoads) {
   EXPECT_EQ(lab.run(WizardAction::back).step, "extrinsics");
   EXPECT_EQ(lab.run(WizardAction::next).step, "focus curve");
 
-  // Focus curve: four targets, the simulator aiming the camera and clicking each.
-  for (int t = 0; t < 4; ++t) {
+  // Focus curve: three targets where the simulator aims the camera and clicks, then the
+  // operator's own click at the image centre, where the camera still looks at the third target.
+  for (int t = 0; t < 3; ++t) {
     const WizardView& v = lab.run(WizardAction::accept);
     EXPECT_TRUE(v.last_error.empty()) << "target " << t << ": " << describe(v);
   }
-  EXPECT_DOUBLE_EQ(lab.view().progress, 1.0) << describe(lab.view());
-  ASSERT_EQ(lab.run(WizardAction::next).step, "validation") << describe(lab.view());
+  EXPECT_DOUBLE_EQ(lab.view().progress, 0.75) << describe(lab.view());
+  const WizardView& clicked = lab.click(319.5, 239.5);
+  EXPECT_TRUE(clicked.last_error.empty()) << describe(clicked);
+  EXPECT_DOUBLE_EQ(clicked.progress, 1.0) << describe(clicked);
+  const WizardView& to_validation = lab.run(WizardAction::next);
+  ASSERT_EQ(to_validation.step, "validation") << describe(to_validation);
+  EXPECT_EQ(to_validation.residuals.size(), 4u);  // eq. 13 fit residuals, one per sample
+  for (double r : to_validation.residuals) EXPECT_LT(std::abs(r), 30.0) << "steps";
 
   // Validation: a click outside the image first, then the simulator's grid on the whiteboard.
   EXPECT_NE(lab.click(1e4, 1e4).last_error.find("outside the image"), std::string::npos);
   const WizardView& plane = lab.run(WizardAction::accept);
   EXPECT_DOUBLE_EQ(plane.progress, 1.0) << describe(plane);
+  int grid_points = -1, missed = -1;
+  for (const LogLine& l : lab.last->log)
+    std::sscanf(l.text.c_str(), "calibration: validation: %d plane points, %d", &grid_points,
+                &missed);
+  EXPECT_GE(grid_points, 8);
+  // One more, the operator's click on the whiteboard's middle (the camera looks at it).
+  EXPECT_TRUE(lab.click(319.5, 239.5).last_error.empty()) << describe(lab.view());
   const WizardView& to_save = lab.run(WizardAction::next);
   ASSERT_EQ(to_save.step, "save") << describe(to_save);
-  ASSERT_FALSE(to_save.residuals.empty());  // plane-fit residuals in mm
+  EXPECT_EQ(static_cast<int>(to_save.residuals.size()), grid_points + 1);  // plane fit, mm
   for (double r : to_save.residuals) EXPECT_LT(std::abs(r), 30.0);
 
   // Save: a folder that does not exist, then a real file; Load makes the engine use it.

@@ -232,6 +232,7 @@ void EngineWizard::start() {
   views_added_.clear();
   boards_tried_ = focus_tried_ = 0;
   board_hull_.reset();
+  last_range_m_.reset();
   ptu_offset_sum_.setZero();
   ptu_offset_n_ = 0;
   std::string zooms;
@@ -483,9 +484,38 @@ void EngineWizard::accept_validation(std::stop_token stop) {
        " clicks missed" + (why.empty() ? "" : " (last: " + why + ")"));
 }
 
+Result<calib::PointedSpot> EngineWizard::point_at(calib::TargetClick click, double tolerance_px,
+                                                  std::stop_token stop) {
+  // A click carries no range. point_at_click starts at a guessed range and finds the spot at the
+  // widest zoom first, but a far spot is too faint there and a wrong guess then puts the beam out
+  // of the click's narrow view; so the guesses are tried in turn: the last pointed range (clicks
+  // on the same wall or nearby targets), the assist's or the setup's guess, then 25, 60, 120 m.
+  std::vector<double> guesses;
+  if (last_range_m_) guesses.push_back(*last_range_m_);
+  guesses.push_back(click.distance_guess_m);
+  for (double g : {25.0, 60.0, 120.0}) guesses.push_back(g);
+  std::vector<double> tried;
+  Status last(StatusCode::device_error, "no range guess");
+  for (double g : guesses) {
+    if (std::any_of(tried.begin(), tried.end(),
+                    [g](double t) { return std::abs(std::log(g / t)) < 0.2; }))
+      continue;
+    tried.push_back(g);
+    click.distance_guess_m = g;
+    auto p = calib::point_at_click(guarded_, wizard_->calibration(), click, tolerance_px,
+                                   options_.spot, stop);
+    if (p) {
+      last_range_m_ = p->triangulation.distance_m;
+      return p;
+    }
+    last = p.status();
+    if (last.code() == StatusCode::cancelled || stop.stop_requested()) break;
+  }
+  return last;
+}
+
 Status EngineWizard::focus_at(const calib::TargetClick& click, std::stop_token stop) {
-  const auto p =
-      calib::point_at_click(guarded_, wizard_->calibration(), click, 6.0, options_.spot, stop);
+  const auto p = point_at(click, 6.0, stop);
   if (!p) return p.status();
   Vibrometer& ldv = *guarded_.ldv;
   if (Status s = ldv.start_autofocus(AutofocusSpan::full); !s.ok()) return s;
@@ -514,8 +544,7 @@ Status EngineWizard::focus_at(const calib::TargetClick& click, std::stop_token s
 
 Status EngineWizard::plane_point_at(const calib::TargetClick& click, std::stop_token stop) {
   // The plane experiment needs points on the wall, not exactly at the clicks: 4 px will do.
-  const auto p =
-      calib::point_at_click(guarded_, wizard_->calibration(), click, 4.0, options_.spot, stop);
+  const auto p = point_at(click, 4.0, stop);
   if (!p) return p.status();
   return wizard_->add_plane_point(p->triangulation.point_in_ldv);
 }

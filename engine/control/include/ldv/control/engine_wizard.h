@@ -86,6 +86,9 @@ class EngineWizard {
   // One focus-curve sample or plane point from a click in the image of `camera`.
   Status focus_at(const calib::TargetClick& click, std::stop_token stop);
   Status plane_point_at(const calib::TargetClick& click, std::stop_token stop);
+  // point_at_click, trying range guesses in turn until the spot is found.
+  Result<calib::PointedSpot> point_at(calib::TargetClick click, double tolerance_px,
+                                      std::stop_token stop);
   // The laser-spot grid on the board just located (extrinsics).
   Status spot_grid(const cv::Mat& frame, const calib::CameraAim& camera,
                    const geom::Rigid3& camera_from_board, std::stop_token stop);
@@ -112,10 +115,11 @@ class EngineWizard {
   std::optional<std::vector<cv::Point2f>> board_hull_;        // current extrinsics board, in pixels
   Eigen::Vector2d ptu_offset_sum_ = Eigen::Vector2d::Zero();  // actual minus design angles
   int ptu_offset_n_ = 0;
-  std::string assist_note_;  // what the assist did last (prefixed to the instruction)
-  std::string work_note_;    // what the engine is doing now (during a long Accept)
-  std::stop_token stop_;     // of the running command (the PTU wrapper's moves use it)
-  std::string last_error_;   // the engine's own errors (device, file); the wizard has its own
+  std::optional<double> last_range_m_;  // of the last click pointed at
+  std::string assist_note_;             // what the assist did last (prefixed to the instruction)
+  std::string work_note_;               // what the engine is doing now (during a long Accept)
+  std::stop_token stop_;                // of the running command (the PTU wrapper's moves use it)
+  std::string last_error_;  // the engine's own errors (device, file); the wizard has its own
 };
 
 }  // namespace ldv::control
