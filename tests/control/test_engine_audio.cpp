@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -110,6 +111,7 @@ TEST(EngineAudio, PickSurfaceListensPlaysMutesAndRecords) {
   const sim::Truth truth(world);
   const auto box_px = truth.project(camera->last_view(), Eigen::Vector3d(0.6, -0.35, 29.95));
   ASSERT_TRUE(box_px.has_value());
+  std::printf("metal box front at pixel (%.1f, %.1f)\n", box_px->x(), box_px->y());
 
   std::shared_ptr<KeepingSink> sink;
   EngineOptions eo;
@@ -176,14 +178,16 @@ TEST(EngineAudio, PickSurfaceListensPlaysMutesAndRecords) {
     ASSERT_NE(s, nullptr);
     EXPECT_TRUE(logged(*s, "take1_raw.wav")) << last_log(*s);
 
-    // A bad path is reported and nothing stops.
-    engine.push(StartRecording{(dir / "no such folder" / "x").string()});
+    // A bad path (a folder that cannot be made: a file is in the way) is reported and nothing
+    // stops.
+    std::ofstream(dir / "blocker") << "not a folder";
+    engine.push(StartRecording{(dir / "blocker" / "x").string()});
     s = wait_for(engine, [](const Snapshot& x) {
       return x.devices.audio_status.rfind("recording failed", 0) == 0;
     });
     ASSERT_NE(s, nullptr) << engine.snapshot()->devices.audio_status;
     EXPECT_FALSE(s->audio.recording);
-    EXPECT_TRUE(logged(*s, "no such folder")) << last_log(*s);
+    EXPECT_TRUE(logged(*s, "blocker")) << last_log(*s);
     const std::uint64_t tick = s->tick;
     ASSERT_NE(wait_for(engine, [&](const Snapshot& x) { return x.tick > tick + 5; }), nullptr);
 
@@ -221,6 +225,46 @@ TEST(EngineAudio, PickSurfaceListensPlaysMutesAndRecords) {
     EXPECT_LE(enh_rms, 1.0) << st;
   }
   std::filesystem::remove_all(dir);
+}
+
+// Automatic mode: the mission's listening phase feeds the same audio path, and "playing" lapses
+// once the mission stops.
+TEST(EngineAudio, AutomaticModePlaysWhileTheMissionListens) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  ASSERT_TRUE(d.complete());
+  std::shared_ptr<KeepingSink> sink;
+  EngineOptions eo;
+  eo.audio_sink = [&sink](const std::shared_ptr<Clock>& c) {
+    sink = std::make_shared<KeepingSink>(c);
+    return AudioSinkChoice{sink, "null sink (test)"};
+  };
+  Engine engine(d, sim::dev_calibration_from_scene(*world), eo);
+  engine.start();
+  engine.push(SetAutomatic{true});
+  auto s = wait_for(engine, [](const Snapshot& x) {
+    return x.mission_phase == "listening" && x.audio.playing && x.audio.waveform.size() >= 400;
+  });
+  ASSERT_NE(s, nullptr) << "the mission never listened with audio; last log: "
+                        << last_log(*engine.snapshot());
+  const double t_listen = s->device_time_s;
+  s = wait_for(engine, [&](const Snapshot& x) { return x.device_time_s > t_listen + 1.0; });
+  ASSERT_NE(s, nullptr);
+  std::printf("mission listening: level %.1f dBFS, SNR %.1f dB, quality %.3f, %zu samples played\n",
+              s->audio.level_dbfs, s->audio.snr_db, s->audio.quality_estimate, sink->size());
+  EXPECT_GT(s->audio.level_dbfs, -60.0);
+  EXPECT_GT(sink->size(), 48000u / 2);
+  EXPECT_GT(sink->peak(0, sink->size()).first, 0.01f);
+  engine.push(SetAutomatic{false});
+  s = wait_for(engine, [](const Snapshot& x) { return !x.automatic; });
+  ASSERT_NE(s, nullptr);
+  const double t_off = s->device_time_s;
+  s = wait_for(engine, [&](const Snapshot& x) { return x.device_time_s > t_off + 1.0; });
+  ASSERT_NE(s, nullptr);
+  EXPECT_FALSE(s->audio.playing) << "still playing " << s->device_time_s - t_off
+                                 << " s after the mission stopped";
+  engine.stop();
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <type_traits>
 #include <variant>
 #include <vector>
@@ -277,6 +278,12 @@ void EngineAudio::start_recording(const StartRecording& c, AudioView& view, Devi
     return fail(error);
   const auto& pc = m.pipeline->config();
   const std::string raw_path = c.path_stem + "_raw.wav", audio_path = c.path_stem + "_audio.wav";
+  // The stem's folder is made if missing (the UI's default stem is "recordings/take").
+  if (const auto folder = std::filesystem::path(c.path_stem).parent_path(); !folder.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);
+    if (ec) return fail("cannot make the folder '" + folder.string() + "': " + ec.message());
+  }
   auto raw =
       audio::open_velocity_recording(raw_path, pc.input_rate_hz, pc.velocity_range_mm_s_per_v);
   if (!raw) return fail(raw.status().to_string());
