@@ -191,7 +191,8 @@ void EngineAudio::on_block(const VelocityBlock& block, AudioView& view, DeviceSt
         band_audibility(*e, m.long_term_power, double(block.volts.size()) / block.sample_rate_hz);
   view.quality_estimate = m.quality;
 
-  last_block_time_s_ = block.start_time_s + double(block.volts.size()) / block.sample_rate_hz;
+  next_sample_time_s_ = block.start_time_s + double(block.volts.size()) / block.sample_rate_hz;
+  last_block_time_s_ = devices_.clock ? devices_.clock->now_s() : next_sample_time_s_;
   view.playing = sink_ != nullptr;
   if (sink_) {
     view.muted = sink_->muted();
@@ -241,7 +242,13 @@ void EngineAudio::idle_tick(AudioView& view, DeviceStates& devices) {
     return;
   }
   const double rate = devices_.velocity->sample_rate_hz();
-  const auto frames = std::size_t(std::max(1.0, std::round(o_.idle_block_s * rate)));
+  // At least one idle block; more when the engine fell behind the stream (a slow tick: frame
+  // grabs under load), up to 0.5 s a tick, so the audio catches up instead of lagging until the
+  // source's buffer overflows. Samples up to the clock's time exist, so this never waits longer.
+  double read_s = o_.idle_block_s;
+  if (devices_.clock && next_sample_time_s_ > 0.0)
+    read_s = std::clamp(devices_.clock->now_s() - next_sample_time_s_, o_.idle_block_s, 0.5);
+  const auto frames = std::size_t(std::max(1.0, std::round(read_s * rate)));
   auto block = devices_.velocity->read(frames, 2.0 * o_.idle_block_s + 1.0);
   if (!block) {
     end_idle_listening();

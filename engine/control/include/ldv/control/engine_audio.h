@@ -92,7 +92,8 @@ class EngineAudio {
   std::unique_ptr<Impl> impl_;
   bool idle_listening_ = false;
   std::uint64_t blocks_ = 0, dropped_frames_ = 0;
-  double last_block_time_s_ = -1e300;
+  double last_block_time_s_ = -1e300;  // device time the last block was processed
+  double next_sample_time_s_ = 0.0;    // device time just after the last block's samples
 };
 
 }  // namespace ldv::control
