@@ -41,7 +41,9 @@ struct Options {
   bool hog = false;
   std::string dump_dir;  // if set: every frame with truth (green) and track (magenta) boxes
   bool list_errors = false;
-  bool trace = false;  // list every scored frame (not only those with errors)
+  bool trace = false;            // list every scored frame (not only those with errors)
+  bool skip_baseline = false;    // do not run the MOG2 baseline (faster iteration)
+  std::vector<std::string> set;  // overrides of TargetParams fields, "name=value"
 };
 
 #ifdef LDV_BENCH_TARGETS_AVAILABLE
@@ -92,6 +94,25 @@ int score_frame(const std::vector<ldv::sim::PersonBox>& truth,
   return s->fp + s->fn - errors_before;
 }
 
+// The TargetParams fields --set can change (experiments; the defaults are what is reported).
+bool set_param(ldv::vision::TargetParams* p, const std::string& key, double v) {
+  if (key == "clear_vacated")
+    p->clear_vacated = v != 0.0;
+  else if (key == "slow_fg_only_near_tracks")
+    p->slow_fg_only_near_tracks = v != 0.0;
+  else if (key == "coast_velocity_decay")
+    p->coast_velocity_decay = v;
+  else if (key == "bg_rate")
+    p->bg_rate = v;
+  else if (key == "bg_rate_foreground")
+    p->bg_rate_foreground = v;
+  else if (key == "ghost_edge_ratio")
+    p->ghost_edge_ratio = v;
+  else
+    return false;
+  return true;
+}
+
 int run(const Options& o, const ldv::cli::Context& ctx) {
   using namespace ldv;
   auto world = std::make_shared<sim::World>(sim::load_scene(sim::scene_path(o.scene)), o.seed);
@@ -140,6 +161,19 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
         char name[64];
         std::snprintf(name, sizeof name, "/frame_%04d.png", k);
         cv::imwrite(o.dump_dir + name, out);
+        if (!boxes.empty() && !det.background().empty()) {
+          // Close-up around the first person: frame, background model, foreground (x4).
+          const cv::Rect& b = boxes.front().box;
+          const cv::Rect roi = cv::Rect(b.x - b.width * 2, b.y - 10, b.width * 5, b.height + 20) &
+                               cv::Rect(0, 0, frame.cols, frame.rows);
+          cv::Mat bg8, fg3, row;
+          det.background().convertTo(bg8, CV_8UC3);
+          cv::cvtColor(det.foreground(), fg3, cv::COLOR_GRAY2BGR);
+          cv::hconcat(std::vector<cv::Mat>{out(roi), bg8(roi), fg3(roi)}, row);
+          cv::resize(row, row, cv::Size(), 4, 4, cv::INTER_NEAREST);
+          std::snprintf(name, sizeof name, "/zoom_%04d.png", k);
+          cv::imwrite(o.dump_dir + name, row);
+        }
       }
       if (k / o.fps < o.warmup_s) continue;
       const int errors = score_frame(boxes, tracks, o.min_truth_pixels, &s);
@@ -151,6 +185,7 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
           row["track_ids"].push_back(t.id);
           row["track_appearance"].push_back(t.appearance);
         }
+        for (const auto& b : det.detections()) row["detections"].push_back(box_json(b));
         error_frames.push_back(row);
       }
     }
@@ -159,12 +194,21 @@ int run(const Options& o, const ldv::cli::Context& ctx) {
   };
   vision::TargetParams ours;
   ours.use_hog = o.hog;
+  for (const std::string& kv : o.set) {
+    const auto eq = kv.find('=');
+    const std::string key = kv.substr(0, eq);
+    const double v = eq == std::string::npos ? 1.0 : std::stod(kv.substr(eq + 1));
+    if (!set_param(&ours, key, v)) {
+      std::fprintf(stderr, "ldv-bench targets: unknown --set %s\n", key.c_str());
+      return 2;
+    }
+  }
   double ours_ms = 0.0, mog_ms = 0.0;
   const Score s = run_detector(ours, "ours", &ours_ms);
   vision::TargetParams mog = ours;
   mog.background = vision::BackgroundKind::mog2;
   mog.use_appearance = false;  // the baseline is motion only (OpenCV's MOG2 model)
-  const Score m = run_detector(mog, "mog2", &mog_ms);
+  const Score m = o.skip_baseline ? Score{} : run_detector(mog, "mog2", &mog_ms);
 
   cli::BenchReport r;
   r.bench = "targets";
@@ -234,6 +278,9 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--dump-dir", o->dump_dir, "Write every frame with truth and track boxes");
       sub.add_flag("--list-errors", o->list_errors, "List the frames with errors (JSON details)");
       sub.add_flag("--trace", o->trace, "With --list-errors: list every scored frame");
+      sub.add_option("--set", o->set, "Override a detector parameter: name=value (repeatable)");
+      sub.add_flag("--skip-baseline", o->skip_baseline,
+                   "Do not run the MOG2 baseline (its metrics read 0)");
       return [o](const ldv::cli::Context& ctx) -> int { return run_or_explain(*o, ctx); };
     });
 

@@ -203,14 +203,13 @@ void TargetDetector::clear_vacated(const cv::Mat& frame_bgr) {
   }
 }
 
-void TargetDetector::drop_ghosts(const cv::Mat& frame_bgr) {
+void TargetDetector::drop_ghosts(const cv::Mat& frame_bgr, const cv::Mat& fg) {
   // A ghost (where something stood while the background was learnt) has its outline in the
   // background model, not in the frame; a real target has it in the frame.
   cv::Mat grey_now, grey_bg, bg8;
   cv::cvtColor(frame_bgr, grey_now, cv::COLOR_BGR2GRAY);
   background_.convertTo(bg8, CV_8UC3);
   cv::cvtColor(bg8, grey_bg, cv::COLOR_BGR2GRAY);
-  const cv::Mat fg = foreground_ > 200;
   const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
   std::vector<cv::Rect> kept;
   for (const cv::Rect& box : detections_) {
@@ -260,6 +259,7 @@ void TargetDetector::reset() {
   tracks_.clear();
   detections_.clear();
   foreground_.release();
+  recent_.clear();
   frames_ = 0;
 }
 
@@ -288,6 +288,43 @@ std::vector<cv::Rect> TargetDetector::appearance_people(const cv::Mat& frame_bgr
   return out;
 }
 
+std::vector<cv::Rect> TargetDetector::motion_boxes(const cv::Mat& frame_bgr,
+                                                   const std::vector<cv::Rect>& predicted) {
+  std::vector<cv::Rect> out(tracks_.size());
+  const int lag = std::max(1, params_.motion_lag_frames);
+  const bool have_old = static_cast<int>(recent_.size()) >= lag &&
+                        recent_.front().size() == frame_bgr.size() &&
+                        params_.background == BackgroundKind::selective;
+  const cv::Rect image_rect(0, 0, frame_bgr.cols, frame_bgr.rows);
+  for (std::size_t i = 0; have_old && i < tracks_.size(); ++i) {
+    const Track& t = tracks_[i];
+    if (!t.confirmed || t.missed_frames > 2) continue;
+    const cv::Point2d& v = t.velocity_px_per_frame;
+    const int m = params_.motion_margin_px +
+                  static_cast<int>(std::ceil(2.0 * std::max(std::abs(v.x), std::abs(v.y))));
+    const cv::Rect& p = predicted[i];
+    const cv::Rect region =
+        cv::Rect(p.x - m, p.y - m, p.width + 2 * m, p.height + 2 * m) & image_rect;
+    if (region.width < 3 || region.height < 3) continue;
+    cv::Mat diff;
+    cv::absdiff(frame_bgr(region), recent_.front()(region), diff);
+    std::vector<cv::Mat> ch;
+    cv::split(diff, ch);
+    const cv::Mat moved = cv::max(cv::max(ch[0], ch[1]), ch[2]) > fg_threshold_;
+    // Camera noise gives isolated pixels; an outline that moved is a line: keep pixels with at
+    // least two moving neighbours.
+    cv::Mat ones, count;
+    moved.convertTo(ones, CV_8U, 1.0 / 255.0);
+    cv::boxFilter(ones, count, CV_8U, cv::Size(3, 3), cv::Point(-1, -1), false);
+    const cv::Mat kept = moved & (count >= 3);
+    if (cv::countNonZero(kept) < params_.motion_min_px_per_row * p.height) continue;
+    out[i] = cv::boundingRect(kept) + region.tl();
+  }
+  recent_.push_back(frame_bgr.clone());
+  while (static_cast<int>(recent_.size()) > lag) recent_.erase(recent_.begin());
+  return out;
+}
+
 std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
   CV_Assert(frame_bgr.type() == CV_8UC3);
   if (params_.background == BackgroundKind::mog2)
@@ -296,15 +333,30 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     foreground_ = selective_foreground(frame_bgr);
   ++frames_;
   detections_.clear();
+  // Each track's box predicted with constant velocity.
+  std::vector<cv::Rect> predicted;
+  for (const Track& t : tracks_) {
+    cv::Rect p = t.box;
+    p.x += static_cast<int>(std::lround(t.velocity_px_per_frame.x));
+    p.y += static_cast<int>(std::lround(t.velocity_px_per_frame.y));
+    predicted.push_back(p);
+  }
+  const std::vector<cv::Rect> moving = params_.use_motion_extent
+                                           ? motion_boxes(frame_bgr, predicted)
+                                           : std::vector<cv::Rect>(tracks_.size());
   if (frames_ > params_.warmup_frames) {
     if (params_.background == BackgroundKind::selective) {
       // Ghost test on the separate foreground components, before nearby ones are merged: a
       // person who walks away from where they stood during warm-up leaves a ghost right beside
       // them, and merged with it their box is twice as wide. drop_ghosts learns the ghosts into
-      // the background and clears them from the foreground.
+      // the background and clears them from the foreground. Where a tracked person is moving
+      // now (their motion box) nothing is a ghost.
       if (params_.clear_vacated) clear_vacated(frame_bgr);
-      detections_ = blobs_with_closing(foreground_, std::max(4, params_.min_area_px / 4), 0, 0);
-      if (!detections_.empty()) drop_ghosts(frame_bgr);
+      cv::Mat fg_test = foreground_ > 200;
+      for (const cv::Rect& b : moving)
+        if (!b.empty()) fg_test(b).setTo(0);
+      detections_ = blobs_with_closing(fg_test, std::max(4, params_.min_area_px / 4), 0, 0);
+      if (!detections_.empty()) drop_ghosts(frame_bgr, fg_test);
     }
     detections_ = foreground_blobs(foreground_, params_.min_area_px, params_.merge_gap_px);
   }
@@ -324,13 +376,6 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
   }
 
   // Greedy association: best IoU pairs first, against each track's predicted box.
-  std::vector<cv::Rect> predicted;
-  for (const Track& t : tracks_) {
-    cv::Rect p = t.box;
-    p.x += static_cast<int>(std::lround(t.velocity_px_per_frame.x));
-    p.y += static_cast<int>(std::lround(t.velocity_px_per_frame.y));
-    predicted.push_back(p);
-  }
   struct Pair {
     double iou;
     std::size_t t, d;
@@ -344,16 +389,14 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
   std::vector<bool> track_used(tracks_.size(), false), det_used(detections_.size(), false);
   const double a = params_.box_smoothing;
-  for (const Pair& p : pairs) {
-    if (track_used[p.t] || det_used[p.d]) continue;
-    track_used[p.t] = det_used[p.d] = true;
-    Track& t = tracks_[p.t];
-    const cv::Rect& d = detections_[p.d];
+  auto measure = [&](std::size_t ti, const cv::Rect& d, bool appearance_cue) {
+    track_used[ti] = true;
+    Track& t = tracks_[ti];
     const cv::Point2d old_c(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
     auto mix = [a](double pred, double meas) {
       return static_cast<int>(std::lround((1.0 - a) * pred + a * meas));
     };
-    const cv::Rect& pr = predicted[p.t];
+    const cv::Rect& pr = predicted[ti];
     t.box =
         cv::Rect(mix(pr.x, d.x), mix(pr.y, d.y), mix(pr.width, d.width), mix(pr.height, d.height));
     const cv::Point2d new_c(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height);
@@ -362,9 +405,18 @@ std::vector<Track> TargetDetector::update(const cv::Mat& frame_bgr) {
     ++t.hits;
     t.missed_frames = 0;
     // A person first found by their look who now moves is tracked by motion from here on.
-    if (!from_appearance[p.d] && t.max_displacement_px >= params_.confirm_motion_px)
-      t.appearance = false;
+    if (!appearance_cue && t.max_displacement_px >= params_.confirm_motion_px) t.appearance = false;
+  };
+  for (const Pair& p : pairs) {
+    if (track_used[p.t] || det_used[p.d]) continue;
+    det_used[p.d] = true;
+    // A moving person's extent comes from what moved (their blob may hold their ghost).
+    const bool by_motion = !moving[p.t].empty();
+    measure(p.t, by_motion ? moving[p.t] : detections_[p.d], !by_motion && from_appearance[p.d]);
   }
+  // A moving person whose foreground blob was lost (the background holds their picture).
+  for (std::size_t i = 0; i < tracks_.size(); ++i)
+    if (!track_used[i] && !moving[i].empty()) measure(i, moving[i], false);
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     if (track_used[i]) continue;
     ++tracks_[i].missed_frames;

@@ -99,6 +99,20 @@ struct TargetParams {
   // 1 (off) by default: 0.5 was measured only together with slow_fg_only_near_tracks, which
   // made things worse, and there was no time to measure it alone.
   double coast_velocity_decay = 1.0;
+  // Extent of a moving person from the frame difference, not from the background model. The
+  // background can hold the person's own picture (they stood there while it was learnt, or
+  // nearly there): then the foreground is their ghost plus a sliver at their leading edge, and
+  // its box is both too wide (the ghost) and badly placed. The difference of this frame against
+  // the one motion_lag_frames back marks only what moved: the person's outline now and then
+  // (static ghosts and walls never show). For a confirmed track with at least
+  // motion_min_px_per_row x its box height such pixels near its predicted box, their bounding
+  // box is the track's measurement; drop_ghosts leaves the pixels inside it alone (else it
+  // learnt the leading edge of a person who walks off their own picture into the background,
+  // and the picture was dragged along with them to where they stopped next).
+  bool use_motion_extent = true;
+  int motion_lag_frames = 2;
+  double motion_min_px_per_row = 0.5;
+  int motion_margin_px = 6;  // the search region is the predicted box grown by this (+ 2 |v|)
 };
 
 class TargetDetector {
@@ -115,13 +129,19 @@ class TargetDetector {
   const std::vector<cv::Rect>& detections() const { return detections_; }  // this frame's blobs
   const cv::Mat& foreground() const { return foreground_; }                // CV_8U, 255 = moving
   const std::vector<Track>& all_tracks() const { return tracks_; }
+  const cv::Mat& background() const { return background_; }  // selective model, CV_32FC3
 
  private:
   TargetParams params_;
   cv::Mat selective_foreground(const cv::Mat& frame_bgr);
-  void drop_ghosts(const cv::Mat& frame_bgr);
+  void drop_ghosts(const cv::Mat& frame_bgr, const cv::Mat& fg);  // fg: CV_8U mask tested
   void clear_vacated(const cv::Mat& frame_bgr);
-  double fg_threshold_ = 0.0;  // this frame's foreground threshold (grey levels)
+  // Per track (same order as tracks_): bounding box of the moving pixels near its predicted
+  // box, or an empty rect (not confirmed, not moving, or no earlier frame yet).
+  std::vector<cv::Rect> motion_boxes(const cv::Mat& frame_bgr,
+                                     const std::vector<cv::Rect>& predicted);
+  std::vector<cv::Mat> recent_;  // the last motion_lag_frames frames, oldest first
+  double fg_threshold_ = 0.0;    // this frame's foreground threshold (grey levels)
 
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
   cv::Mat background_;  // selective model, CV_32FC3
