@@ -12,7 +12,9 @@
                                                  __has_include("ldv/calib/calibration_file.h")
 #define LDV_WORKSTATION_HAS_ENGINE 1
 #include "ldv/calib/calibration_file.h"
+#include "ldv/calib/sim_operator.h"
 #include "ldv/control/engine.h"
+#include "ldv/control/engine_wizard.h"
 #include "ldv/devices/clock.h"
 #include "ldv/devices/fault_injection.h"
 #include "ldv/sim/sim_devices.h"
@@ -35,11 +37,26 @@ class EngineThreadLink final : public ui::EngineLink {
                    geom::RigCalibration calibration, std::shared_ptr<void> keep_alive = {})
       : world_(std::move(world)),
         keep_alive_(std::move(keep_alive)),
-        engine_(std::move(devices), std::move(calibration)) {
+        engine_(std::move(devices), std::move(calibration), engine_options(world_)) {
     engine_.start();
   }
   ~EngineThreadLink() override { engine_.stop(); }
   control::SnapshotPtr latest() override { return engine_.snapshot(); }
+
+  // The calibration wizard on a simulated lab: the lab's board, zooms and rig drawing, and the
+  // simulator's hands (calib::sim_harness) placing the board and aiming the camera before an
+  // Accept, since nobody can hold a board in front of a simulated camera. The engine itself only
+  // sees device readings; other scenes get the engine's default wizard (no hands).
+  static control::EngineOptions engine_options(const std::shared_ptr<sim::World>& world) {
+    control::EngineOptions o;
+    if (!world || world->scene().name != "lab") return o;
+    auto setup = std::make_shared<control::WizardSetup>();
+    setup->procedure.wizard = calib::sim_harness::lab_wizard_config(*world, 1);
+    setup->assist = std::make_shared<calib::sim_harness::SimOperator>(world);
+    setup->assist_name = "the simulator";
+    o.wizard = setup;
+    return o;
+  }
   void push(control::Command command) override { engine_.push(std::move(command)); }
 
  private:

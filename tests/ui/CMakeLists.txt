@@ -53,7 +53,15 @@ if(TARGET ldv-workstation)
            COMMAND ${ui_run} ${ui_out}/device_faults 90 30 --fault ldv:disconnect:0.5:30 --fault
                    ptu:timeout:1:30 --check --frames 90 --engine-contains corridor --device-faults
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # A calibration wizard step on the real engine (the simulated lab in real time): three Accepts
+  # of the intrinsics step, the simulator placing the board; the screenshot's snapshot shows them.
+  add_test(NAME ui_gui_wizard_real_engine
+           COMMAND ${ui_run} ${ui_out}/wizard 200 30 --scene assets/scenes/lab.json --script
+                   ${CMAKE_CURRENT_SOURCE_DIR}/wizard_session.txt --check --engine-contains lab
+                   --snapshots --wizard ${ui_out}/wizard/wizard_intrinsics.json intrinsics 0.1
+                   "simulator placed the board"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(ui_gui_layout_persists ui_gui_emulated_devices ui_gui_missing_scene
-                       ui_gui_bad_calibration ui_gui_device_faults
+                       ui_gui_bad_calibration ui_gui_device_faults ui_gui_wizard_real_engine
                        PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()

@@ -64,8 +64,9 @@ nlohmann::json describe(const Workstation& ws) {
   for (const auto& z : s.no_go_zones)
     js["no_go_zones"].push_back({z.x0_px, z.y0_px, z.x1_px, z.y1_px});
   js["focus_samples"] = s.focus_curve.size();
-  js["wizard"] = {
-      {"active", s.wizard.active}, {"step", s.wizard.step}, {"picks", s.wizard.residuals.size()}};
+  js["wizard"] = {{"active", s.wizard.active},           {"step", s.wizard.step},
+                  {"picks", s.wizard.residuals.size()},  {"progress", s.wizard.progress},
+                  {"instruction", s.wizard.instruction}, {"last_error", s.wizard.last_error}};
   js["distance_m"] = s.distance_m ? nlohmann::json(*s.distance_m) : nlohmann::json();
   j["snapshot"] = js;
   return j;

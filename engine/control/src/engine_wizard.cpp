@@ -274,7 +274,8 @@ void EngineWizard::accept_intrinsics() {
     if (Status s = calib::aim_camera(guarded_, *aim); !s.ok())
       return error("intrinsics: camera: " + s.to_string());
     assist_note_ = capitalised(setup_->assist_name) + " placed the board (zoom " +
-                   std::to_string(zoom) + ", pose " + std::to_string(index + 1) + "). ";
+                   std::to_string(zoom) + ", pose " + std::to_string(index + 1) +
+                   ") for the last Accept. Next: ";
   }
   const auto cam = camera_now();
   if (!cam) return error("intrinsics: camera: " + cam.status().to_string());
@@ -311,8 +312,8 @@ void EngineWizard::accept_extrinsics(std::stop_token stop) {
     if (!aim) return error(setup_->assist_name + " cannot place another board");
     if (Status s = calib::aim_camera(guarded_, *aim); !s.ok())
       return error("extrinsics: camera: " + s.to_string());
-    assist_note_ =
-        capitalised(setup_->assist_name) + " placed board " + std::to_string(index + 1) + ". ";
+    assist_note_ = capitalised(setup_->assist_name) + " placed board " + std::to_string(index + 1) +
+                   " for the last Accept. Next: ";
   }
   Status s = guarded_.ldv->set_laser(false);
   if (!s.ok()) return error("extrinsics: laser: " + s.to_string());
@@ -451,7 +452,7 @@ void EngineWizard::accept_focus(std::stop_token stop) {
   const auto click = setup_->assist->focus_target(index, options_.focus_targets, zooms);
   if (!click) return error(setup_->assist_name + " has no further retro-reflective target");
   assist_note_ = capitalised(setup_->assist_name) + " aimed the camera at target " +
-                 std::to_string(index + 1) + " and clicked it. ";
+                 std::to_string(index + 1) + " and clicked it for the last Accept. Next: ";
   if (Status s = focus_at(*click, stop); !s.ok()) return error("focus curve: " + s.message());
 }
 
@@ -464,7 +465,8 @@ void EngineWizard::accept_validation(std::stop_token stop) {
   const std::vector<calib::TargetClick> clicks = setup_->assist->plane_clicks(zooms);
   if (clicks.empty()) return error(setup_->assist_name + " finds no flat wall to click");
   assist_note_ =
-      capitalised(setup_->assist_name) + " aimed the camera at the whiteboard and clicked a grid. ";
+      capitalised(setup_->assist_name) +
+      " aimed the camera at the whiteboard and clicked a grid for the last Accept. Next: ";
   int ok = 0, failed = 0;
   std::string why;
   for (std::size_t i = 0; i < clicks.size(); ++i) {

@@ -4,6 +4,9 @@
 //          [--notice-contains TEXT] [--snapshots] [--device-faults] [--ini-exists]
 //          [--window-moved NAME X Y]      NAME is more than 20 px from (X, Y)
 //          [--window-as NAME OTHER.json]  NAME is where OTHER.json had it (within 1 px)
+//          [--wizard SHOT.json STEP MIN_PROGRESS TEXT]  the screenshot's snapshot shows the
+//              calibration wizard at STEP, progress >= MIN_PROGRESS, an instruction containing
+//              TEXT and no error
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -115,6 +118,21 @@ int main(int argc, char** argv) {
       expect(ok,
              "window '" + name + "' at " + pos_text(w) + ", as in " + arg(2) + " " + pos_text(o));
       i += 2;
+    } else if (a == "--wizard") {
+      const nlohmann::json shot = load(arg(1));
+      const auto& w = shot["snapshot"]["wizard"];
+      const std::string step = w.value("step", std::string());
+      const std::string text = w.value("instruction", std::string());
+      const std::string error = w.value("last_error", std::string());
+      const double progress = w.value("progress", 0.0);
+      expect(w.value("active", false) && step == arg(2),
+             "wizard active at step '" + step + "' (want '" + arg(2) + "')");
+      expect(progress >= std::stod(arg(3)) - 1e-9,
+             "wizard progress " + std::to_string(progress) + " >= " + arg(3));
+      expect(text.find(arg(4)) != std::string::npos,
+             "wizard instruction '" + text + "' contains '" + arg(4) + "'");
+      expect(error.empty(), "no wizard error ('" + error + "')");
+      i += 4;
     } else {
       std::fprintf(stderr, "ui_run_check: unknown check %s\n", a.c_str());
       return 2;

@@ -70,6 +70,10 @@ void draw_calibration_panel(PanelContext& c) {
     const bool picking = c.ui.mode == ClickMode::wizard_pick;
     if (ImGui::RadioButton("Pick laser points on the live view [4]", picking))
       c.ui.mode = ClickMode::wizard_pick;
+    ImGui::SameLine();
+    // The engine's long steps (the extrinsics' laser-spot sweep, a plane grid, the autofocus)
+    // stop at once and keep what they measured.
+    if (ImGui::Button("Cancel")) c.push(control::CancelCurrent{});  // Esc too
   }
   residual_plot(w.residuals);
   if (!w.last_error.empty())

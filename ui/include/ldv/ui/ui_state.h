@@ -45,7 +45,7 @@ struct UiState {
   int focus_step = 0;
   float volume = 1.0f;
   std::array<char, 256> record_stem{"recordings/take"};
-  std::array<char, 256> calibration_path{"calibration.json"};
+  std::array<char, 256> calibration_path{"calibration.yaml"};  // OpenCV YAML
   bool log_autoscroll = true;
   bool show_help = false;  // the shortcut list (H)
 
