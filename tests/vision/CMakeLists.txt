@@ -1,1 +1,1 @@
-ldv_add_test_suite(ldv_vision_tests LIBS ldv_vision)
+ldv_add_test_suite(ldv_vision_tests LIBS ldv_vision ldv_sim)
