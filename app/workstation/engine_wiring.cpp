@@ -5,6 +5,7 @@
 #include <functional>
 #include <sstream>
 
+#include "audio_output.h"
 #include "ldv/ui/demo_link.h"
 
 #if __has_include("ldv/control/engine.h") && __has_include(                  \
@@ -34,10 +35,12 @@ namespace {
 class EngineThreadLink final : public ui::EngineLink {
  public:
   EngineThreadLink(std::shared_ptr<sim::World> world, DeviceSet devices,
-                   geom::RigCalibration calibration, std::shared_ptr<void> keep_alive = {})
+                   geom::RigCalibration calibration, std::shared_ptr<void> keep_alive = {},
+                   control::AudioSinkFactory audio_sink = {})
       : world_(std::move(world)),
         keep_alive_(std::move(keep_alive)),
-        engine_(std::move(devices), std::move(calibration), engine_options(world_)) {
+        engine_(std::move(devices), std::move(calibration),
+                with_audio(engine_options(world_), std::move(audio_sink))) {
     engine_.start();
   }
   ~EngineThreadLink() override { engine_.stop(); }
@@ -58,6 +61,12 @@ class EngineThreadLink final : public ui::EngineLink {
     return o;
   }
   void push(control::Command command) override { engine_.push(std::move(command)); }
+  // Where the engine's live audio plays (audio_output.h).
+  static control::EngineOptions with_audio(control::EngineOptions o,
+                                           control::AudioSinkFactory audio_sink) {
+    o.audio_sink = std::move(audio_sink);
+    return o;
+  }
 
  private:
   std::shared_ptr<sim::World> world_;  // keeps the simulated devices' world alive
@@ -148,8 +157,8 @@ std::string start_configured_engine(const EngineOptions& options, EngineHandle& 
                   "; calibration: " + calibration->source + ")";
   auto devices = maybe_with_faults(options, r->devices);
   if (!devices) return devices.status().to_string();
-  h.link =
-      std::make_unique<EngineThreadLink>(world, std::move(*devices), std::move(*calibration), r);
+  h.link = std::make_unique<EngineThreadLink>(world, std::move(*devices), std::move(*calibration),
+                                              r, workstation_audio_sink(options.audio));
   return {};
 }
 #endif
@@ -178,7 +187,8 @@ std::string start_real_engine(const EngineOptions& options, EngineHandle& h) {
     h.description = "engine on " + options.scene + " (calibration: " + calibration.source + ")";
     auto faulty = maybe_with_faults(options, std::move(devices));
     if (!faulty) return faulty.status().to_string();
-    h.link = std::make_unique<EngineThreadLink>(world, std::move(*faulty), std::move(calibration));
+    h.link = std::make_unique<EngineThreadLink>(world, std::move(*faulty), std::move(calibration),
+                                                nullptr, workstation_audio_sink(options.audio));
     return {};
   } catch (const std::exception& e) {
     return std::string("cannot start the engine: ") + e.what();

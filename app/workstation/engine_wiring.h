@@ -25,6 +25,8 @@ struct EngineOptions {
   // ldv, velocity; kinds: ldv/devices/fault_injection.h, e.g. "ldv:disconnect:1:3"), wrapped
   // around whichever devices run: for trying out and testing how the UI shows device trouble.
   std::vector<std::string> faults;
+  // Live audio output: "auto" (PortAudio, else the null sink), "portaudio" or "null".
+  std::string audio = "auto";
 };
 
 struct EngineHandle {

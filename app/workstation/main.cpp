@@ -144,8 +144,11 @@ int run(const Options& o) {
     if (snap) {
       const auto& d = snap->devices;
       bool fault = false;
+      // Playing on the null sink (no sound card, or --audio null) is a choice, not a fault.
+      const bool null_sink = d.audio_status.rfind("null sink", 0) == 0 ||
+                             d.audio_status.rfind("no sound card", 0) == 0;
       for (const auto* st : {&d.camera_status, &d.ptu_status, &d.ldv_status, &d.audio_status})
-        if (!st->empty() && *st != "ok") {
+        if (!st->empty() && *st != "ok" && !(st == &d.audio_status && null_sink)) {
           fault = true;
           remember(device_states_seen, *st);
         }
@@ -256,6 +259,9 @@ int main(int argc, char** argv) {
   app.add_option("--fault", o.engine.faults,
                  "Inject a device fault DEVICE:KIND:START_S:DURATION_S (device time from start-up; "
                  "e.g. ldv:disconnect:1:3; repeatable; ldv/devices/fault_injection.h)");
+  app.add_option("--audio", o.engine.audio,
+                 "Live audio output: auto (PortAudio, else a null sink), portaudio or null")
+      ->check(CLI::IsMember({"auto", "portaudio", "null"}));
   app.add_flag("--demo", o.engine.demo, "Use the demo link (fabricated snapshots), no engine");
   app.add_flag("--lockstep", o.engine.lockstep, "Demo link: one tick per UI frame (deterministic)");
   app.add_option("--script", o.script, "Scripted operator actions (see ui/include/ldv/ui/script.h)")

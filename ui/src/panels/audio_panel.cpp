@@ -57,6 +57,10 @@ void draw_audio_panel(PanelContext& c) {
   std::snprintf(text, sizeof text, "%.2f", a.quality_estimate);
   ImGui::ProgressBar(static_cast<float>(std::clamp(a.quality_estimate, 0.0, 1.0)), ImVec2(-1, 0),
                      text);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "Band audibility of 300-3400 Hz from the enhancer's noise estimate (SII-style,\n"
+        "-15..+15 dB mapped to 0..1): an SNR indicator, not a measured STOI.");
 
   ImGui::SetNextItemWidth(220);
   ImGui::InputText("file stem", c.ui.record_stem.data(), c.ui.record_stem.size());
