@@ -56,7 +56,7 @@ struct Lab {
     c.min_focus_samples = 4;
     c.min_plane_points = 8;
     setup->procedure.views_per_zoom = 3;
-    setup->procedure.boards = 4;
+    setup->procedure.boards = 5;
     setup->procedure.spots_per_side = 4;
     setup->procedure.focus_targets = 4;
     if (with_assist) {
@@ -198,6 +198,20 @@ TEST(EngineWizard, RunsEveryStepWithTheSimulatorsHandsThenSavesAndLoads) {
     progress = v.progress;
   }
   EXPECT_DOUBLE_EQ(lab.view().progress, 1.0) << describe(lab.view());
+
+  // The sweep's PTU moves go through the engine's interlock: with a no-go zone over the whole
+  // wide view every move towards the next board is refused and no spot is added.
+  lab.engine->execute(MovePtz{0.0, 0.0, 0});
+  lab.engine->execute(AddNoGoZone{{0.0, 0.0, 639.0, 479.0}});
+  const WizardView& blocked = lab.run(WizardAction::accept);
+  EXPECT_TRUE(blocked.last_error.empty()) << describe(blocked);
+  bool refused = false;
+  for (const LogLine& l : lab.last->log)
+    if (l.text.find("board 5: 0 spots on it, 48 in all;") != std::string::npos &&
+        l.text.find("PTU moves refused") != std::string::npos)
+      refused = true;
+  EXPECT_TRUE(refused) << "no sweep with every move refused in the log";
+  lab.engine->execute(ClearNoGoZones{});
   const WizardView& to_focus = lab.run(WizardAction::next);
   ASSERT_EQ(to_focus.step, "focus curve") << describe(to_focus);
   EXPECT_FALSE(to_focus.residuals.empty());  // per-spot reprojection of the joint solve

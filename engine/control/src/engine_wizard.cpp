@@ -331,6 +331,7 @@ void EngineWizard::accept_extrinsics(std::stop_token stop) {
   if (!pose) return error("extrinsics: " + pose.status().message());
   board_hull_ = board_hull(det.corners_px, board);
   const std::size_t before = wizard_->spots().size();
+  refused_moves_ = 0;
   s = spot_grid(frame->image_bgr, *cam, pose->camera_from_board, stop);
   const std::size_t added = wizard_->spots().size() - before;
   if (!s.ok())
@@ -338,7 +339,10 @@ void EngineWizard::accept_extrinsics(std::stop_token stop) {
                  s.message() + " after " + std::to_string(added) + " spots");
   note("extrinsics: board " + std::to_string(wizard_->boards().size()) + ": " +
        std::to_string(added) + " spots on it, " + std::to_string(wizard_->spots().size()) +
-       " in all");
+       " in all" +
+       (refused_moves_
+            ? "; " + std::to_string(refused_moves_) + " PTU moves refused (interlock or limits)"
+            : std::string()));
 }
 
 Status EngineWizard::spot_grid(const cv::Mat& frame, const calib::CameraAim& cam,
@@ -400,7 +404,10 @@ Status EngineWizard::spot_grid(const cv::Mat& frame, const calib::CameraAim& cam
         ptu_offset_n_ ? Eigen::Vector2d(ptu_offset_sum_ / ptu_offset_n_) : Eigen::Vector2d::Zero();
     Status s = calib::move_ptu(guarded_, beam->ptu.pan_rad + off.x(), beam->ptu.tilt_rad + off.y());
     if (s.code() == StatusCode::cancelled) return s;
-    if (!s.ok()) continue;  // outside the limits or refused by the interlock: skip this spot
+    if (!s.ok()) {  // outside the limits or refused by the interlock: skip this spot
+      ++refused_moves_;
+      continue;
+    }
     const auto ptu = guarded_.ptu->position();
     if (!ptu) return ptu.status();
     vision::SpotSearchRegion region;

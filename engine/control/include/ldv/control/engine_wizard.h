@@ -115,6 +115,7 @@ class EngineWizard {
   std::optional<std::vector<cv::Point2f>> board_hull_;        // current extrinsics board, in pixels
   Eigen::Vector2d ptu_offset_sum_ = Eigen::Vector2d::Zero();  // actual minus design angles
   int ptu_offset_n_ = 0;
+  int refused_moves_ = 0;  // PTU moves of the current sweep refused (interlock or limits)
   std::optional<double> last_range_m_;  // of the last click pointed at
   std::string assist_note_;             // what the assist did last (prefixed to the instruction)
   std::string work_note_;               // what the engine is doing now (during a long Accept)
