@@ -18,6 +18,8 @@
 #include "ldv/control/engine.h"
 #include "ldv/control/interlock.h"
 #include "ldv/control/pointing.h"
+#include "ldv/sim/ldv_model.h"
+#include "ldv/sim/render.h"
 #include "ldv/sim/scene.h"
 #include "ldv/sim/sim_devices.h"
 #include "ldv/sim/truth.h"
@@ -57,10 +59,79 @@ nlohmann::json history_json(const control::PointingOutcome& out) {
   return h;
 }
 
+// What the simulator's truth says about a destination, before any method runs: the surface the
+// pixel shows and its range, and whether the LDV beam can put a visible spot there at all. The
+// best count pair is searched in a 5 x 5 neighbourhood of the exact inverse-pointing angles (true
+// rig) and judged with the truth spot (occlusion from the camera included); the spot's rendered
+// peak and radius are for that pair at its true best focus. Destinations are never dropped for
+// these: the classes only say which refusals are correct.
+struct DestinationTruth {
+  int surface_id = sim::kNoSurface;
+  double camera_range_m = 0;              // camera to the point the pixel shows
+  bool reachable = false;                 // some count pair puts a visible spot within tol + 0.5 px
+  double best_reachable_px = 1e9;         // the best count pair's truth error (1e9: none visible)
+  int beam_surface_id = sim::kNoSurface;  // what the beam at the best pair lands on
+  double beam_distance_m = 0;
+  double spot_peak = 0, spot_radius_px = 0;  // rendered at best focus
+};
+
+DestinationTruth destination_truth(const sim::Truth& truth, sim::Renderer& renderer,
+                                   const sim::LevelModelParams& ldv_params,
+                                   const sim::CameraView& view, const Eigen::Vector2d& dest,
+                                   geom::PanTilt hint, double res_rad, double tol_px) {
+  DestinationTruth t;
+  const auto& world = truth.world();
+  const geom::Ray3 ray =
+      geom::camera_ray_in_ldv(truth.rig_extrinsics(), truth.intrinsics(view.zoom_position),
+                              view.pan_rad, view.tilt_rad, dest);
+  const Eigen::Vector3d o_w = truth.to_world(ray.origin);
+  const Eigen::Vector3d d_w = (truth.to_world(ray.origin + ray.direction) - o_w).normalized();
+  const auto hit = world.cast_ray(o_w, d_w, view.time_s, false);
+  if (!hit) return t;
+  t.surface_id = hit->id;
+  t.camera_range_m = hit->t;
+  const auto inv =
+      geom::point_beam_at(truth.rig_extrinsics(), truth.to_ldv(hit->point_world), hint);
+  if (!inv) return t;
+  std::optional<geom::PanTilt> best;
+  for (int dp = -2; dp <= 2; ++dp) {
+    for (int dt = -2; dt <= 2; ++dt) {
+      const geom::PanTilt c{(std::round(inv->ptu.pan_rad / res_rad) + dp) * res_rad,
+                            (std::round(inv->ptu.tilt_rad / res_rad) + dt) * res_rad};
+      const auto s = truth.spot(view, c.pan_rad, c.tilt_rad);
+      if (!s.visible) continue;
+      const double e = (s.pixel - dest).norm();
+      if (e < t.best_reachable_px) t.best_reachable_px = e, best = c;
+    }
+  }
+  t.reachable = t.best_reachable_px <= tol_px + 0.5;
+  const geom::PanTilt at = best ? *best : inv->ptu;
+  const auto b = truth.beam(at.pan_rad, at.tilt_rad, view.time_s);
+  if (!b.hit) return t;
+  t.beam_surface_id = b.surface_id;
+  t.beam_distance_m = b.distance_m;
+  sim::RenderOptions ro;
+  ro.noise = false;
+  ro.speckle = false;
+  ro.draw_people = false;
+  ro.beam = sim::BeamState{at, false, true,
+                           static_cast<int>(std::lround(
+                               sim::true_best_focus_step(b.distance_m, ldv_params.focus_table)))};
+  (void)renderer.render(view, ro);
+  t.spot_peak = renderer.last_spot().peak;
+  t.spot_radius_px = renderer.last_spot().radius_px;
+  return t;
+}
+
 struct MethodStats {
   int runs = 0, success = 0;
   std::vector<double> iterations, final_error_px, device_time_s;
   int jump_runs = 0, jump_success = 0;
+  int converged_ok = 0;      // converged within tolerance + 0.5 px of the destination (truth)
+  int unreachable = 0;       // truth: no count pair puts a visible spot there
+  int correct_refusals = 0;  // unreachable and the method said it could not converge
+  int best_pair = 0;         // converged on its best reachable count pair (outside tolerance)
+  std::vector<double> final_error_reachable_px;  // runs other than correct refusals
 };
 
 LDV_REGISTER_COMMAND(
@@ -101,6 +172,8 @@ LDV_REGISTER_COMMAND(
                                   calib.intrinsics.at(pos->zoom_position)};
           const sim::CameraView view{pos->pan_rad, pos->tilt_rad, pos->zoom_position, 0};
           const cv::Mat ids = truth.surface_id_map(view);
+          sim::Renderer truth_renderer(world);
+          const auto ldv_params = sim::LevelModelParams::from_scene(world->scene());
           std::uniform_real_distribution<double> ux(16, cam.intrinsics.width_px - 17),
               uy(16, cam.intrinsics.height_px - 17);
           const int n_ours =
@@ -132,6 +205,10 @@ LDV_REGISTER_COMMAND(
             const auto dest_hit = world->cast_ray(o_w, d_w, clock->now_s(), false);
             const bool jump = before.hit.hit && dest_hit &&
                               std::abs((before.hit.point_world - o_w).norm() - dest_hit->t) > 1.0;
+            const DestinationTruth dt = destination_truth(
+                truth, truth_renderer, ldv_params,
+                sim::CameraView{view.pan_rad, view.tilt_rad, view.zoom_position, clock->now_s()},
+                dest, *ptu_now, plant.ptu_resolution().pan_rad, use_paper ? 2.0 : 1.0);
             control::PointingRequest req;
             req.camera = cam;
             req.destination_px = dest;
@@ -147,9 +224,20 @@ LDV_REGISTER_COMMAND(
             const double err = after.visible ? (after.pixel - dest).norm() : 1e9;
             MethodStats& st = use_paper ? paper : ours;
             const double tol = use_paper ? 2.0 : 1.0;
-            const bool ok = out.converged && err <= tol + 0.5;
+            // A success is a spot within tolerance + 0.5 px (truth) with the method saying it
+            // converged, or - only where the truth confirms that no count pair puts a visible
+            // spot at the destination (the beam meets a nearer surface first) - the method saying
+            // it cannot converge. Such destinations stay in the set and are counted apart.
+            const bool converged_ok = out.converged && err <= tol + 0.5;
+            const bool refusal_ok = !dt.reachable && !out.converged && !out.accepted;
+            const bool ok = converged_ok || refusal_ok;
             ++st.runs;
             st.success += ok;
+            st.converged_ok += converged_ok;
+            st.unreachable += !dt.reachable;
+            st.correct_refusals += refusal_ok;
+            st.best_pair += out.converged && out.note.rfind("converged (best", 0) == 0;
+            if (!refusal_ok) st.final_error_reachable_px.push_back(std::min(err, 1e3));
             st.jump_runs += jump;
             st.jump_success += jump && ok;
             st.iterations.push_back(out.iterations);
@@ -162,18 +250,36 @@ LDV_REGISTER_COMMAND(
                             {"destination_px", {dest.x(), dest.y()}},
                             {"depth_jump", jump},
                             {"converged", out.converged},
+                            {"success", ok},
+                            {"correct_refusal", refusal_ok},
                             {"iterations", out.iterations},
                             {"final_error_px_truth", std::min(err, 1e3)},
                             {"device_time_s", out.device_time_s},
                             {"note", out.note},
                             {"history", history_json(out)},
-                            {"status", out.status.to_string()}});
+                            {"status", out.status.to_string()},
+                            {"truth",
+                             {{"surface_id", dt.surface_id},
+                              {"camera_range_m", dt.camera_range_m},
+                              {"reachable", dt.reachable},
+                              {"best_reachable_px", std::min(dt.best_reachable_px, 1e3)},
+                              {"beam_surface_id", dt.beam_surface_id},
+                              {"beam_distance_m", dt.beam_distance_m},
+                              {"spot_peak", dt.spot_peak},
+                              {"spot_radius_px", dt.spot_radius_px}}}});
           }
         }
+        std::ostringstream refusals;
         auto report = [&](const std::string& p, const MethodStats& s) {
           r.metric(p + "_success_rate", s.runs ? double(s.success) / s.runs : 0);
           r.metric(p + "_median_iterations", median(s.iterations));
-          r.metric(p + "_p99_final_error_px", percentile(s.final_error_px, 0.99));
+          // Over the runs that should end on the destination (correct refusals have no spot there).
+          r.metric(p + "_p99_final_error_px", percentile(s.final_error_reachable_px, 0.99));
+          r.metric(p + "_p99_final_error_all_runs_px", percentile(s.final_error_px, 0.99));
+          r.metric(p + "_converged_success_rate", s.runs ? double(s.converged_ok) / s.runs : 0);
+          r.metric(p + "_unreachable_runs", s.unreachable);
+          r.metric(p + "_correct_refusals", s.correct_refusals);
+          r.metric(p + "_best_reachable_pair_runs", s.best_pair);
           r.metric(p + "_median_final_error_px", median(s.final_error_px));
           r.metric(p + "_median_device_time_s", median(s.device_time_s));
           r.metric(p + "_runs", s.runs);
@@ -187,6 +293,12 @@ LDV_REGISTER_COMMAND(
               median(s.final_error_px), percentile(s.final_error_px, 0.99), median(s.device_time_s),
               s.jump_runs, s.jump_runs ? 100.0 * s.jump_success / s.jump_runs : 0.0);
           text << b;
+          std::snprintf(b, sizeof b,
+                        "|   %s: %d converged within tolerance (truth), %d of %d unreachable "
+                        "destinations correctly refused, %d ended on their best reachable count "
+                        "pair |\n",
+                        p.c_str(), s.converged_ok, s.correct_refusals, s.unreachable, s.best_pair);
+          refusals << b;
         };
         text << "Laser pointing on the simulated corridor and lab (f = " << o->focal_px
              << " px; truth final error)\n\n| method | runs | success | median iterations | median "
@@ -195,6 +307,10 @@ LDV_REGISTER_COMMAND(
                 "|\n|---|---|---|---|---|---|---|---|\n";
         report("ours", ours);
         report("paper", paper);
+        text << "\nSuccess = converged within tolerance + 0.5 px of the destination (truth), or a "
+                "refusal where the truth confirms that no PTU count pair puts a visible spot "
+                "there:\n\n"
+             << refusals.str();
         r.target("ours_success_rate", ">= 0.99");
         r.target("ours_median_iterations", "<= 3");
         r.target("ours_p99_final_error_px", "<= 1");

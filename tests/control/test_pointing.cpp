@@ -169,6 +169,51 @@ TEST(ModelPointing, StopsOnASpotTheCallerAccepts) {
   EXPECT_GT(exact.iterations, taken.iterations);
 }
 
+// A coarse PTU (twice the D46's step: one count moves the spot ~2.7 px at 30 m, so the best pair
+// is within 1.9 px of any destination) cannot put every spot within 1 px: pointing ends on its
+// best count pair when that is within twice the tolerance and says so, and its reported error is
+// what the truth shows.
+TEST(ModelPointing, EndsOnTheBestReachableCountPairOfACoarsePtu) {
+  const auto rig = test::nominal_rig();
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  SyntheticPlant plant(clock, rig, cam, {{30.0, -3.0, 3.0, -6.0, 6.0}}, 4);
+  plant.resolution_rad *= 2.0;
+  geom::RigCalibration calib;
+  calib.extrinsics = rig;
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> ux(40, 600), uy(40, 440);
+  int exact = 0, best_pair = 0, failed = 0;
+  for (int i = 0; i < 30; ++i) {
+    plant.set_ptu(geom::point_beam_at(rig, *plant.seen_at({ux(rng), uy(rng)}))->ptu);
+    PointingRequest req;
+    req.camera = cam;
+    req.destination_px = {ux(rng), uy(rng)};
+    req.range_guess_m = 20;
+    req.near_m = 5;
+    req.far_m = 100;
+    const auto out = point_model(plant, calib, *clock, req);
+    const auto truth = plant.true_spot_px(plant.ptu());
+    ASSERT_TRUE(truth.has_value()) << "case " << i;
+    const double truth_err = (*truth - req.destination_px).norm();
+    if (!out.converged) {
+      ++failed;
+      std::cout << "case " << i << ": " << out.note << ", error " << out.final_error_px << "\n";
+      continue;
+    }
+    EXPECT_LE(out.final_error_px, 2.0) << "case " << i << " " << out.note;
+    EXPECT_NEAR(out.final_error_px, truth_err, 0.5) << "case " << i << ": reported vs truth";
+    if (out.note == "converged")
+      ++exact;
+    else
+      ++best_pair;
+  }
+  std::cout << exact << " within 1 px, " << best_pair << " on their best count pair, " << failed
+            << " not converged\n";
+  EXPECT_GE(exact + best_pair, 28) << "of 30";
+  EXPECT_GT(best_pair, 0) << "a coarse PTU must leave some destinations outside 1 px";
+}
+
 TEST(PaperPointing, ConvergesSlowlyOnASmoothSurface) {
   const auto rig = test::nominal_rig();
   auto clock = std::make_shared<FastClock>();

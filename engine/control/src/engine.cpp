@@ -97,7 +97,14 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
     // after the laser-on ones are averaged apart (noise / 2 in each) and the band is searched
     // again, with the absolute peak floor lowered in proportion (it guards against
     // one-grey-level changes of single frames, which the average smooths the same way).
+    // Pointing (issue #5): a focused spot on the lab's 172 m building at f = 2500 px peaks near
+    // 20 grey levels (~3.4 after the detector's smoothing, against its 6 / sqrt(5) = 2.7 floor
+    // with five laser-on frames), so half of such looks missed it: when the five-frame average
+    // finds nothing, the alternation runs on to seventeen laser-on frames (floor 1.5, noise
+    // halved again) and the band is searched once more. Only a look that finds no spot pays
+    // the 0.8 s of the extra 24 frames.
     constexpr int kPairs = 4;
+    constexpr int kMorePairs = 12;
     cv::Mat sum_on, sum_before, sum_after;
     on->image_bgr.convertTo(sum_on, CV_32FC3);
     off->image_bgr.convertTo(sum_before, CV_32FC3);
@@ -118,14 +125,33 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
       last_off = off_i->image_bgr;
       ++n_on;
     }
-    const double n = n_on;
-    cv::Mat mean_on, mean_before, mean_after;
-    sum_on.convertTo(mean_on, CV_8UC3, 1.0 / n);
-    sum_before.convertTo(mean_before, CV_8UC3, 1.0 / n);
-    sum_after.convertTo(mean_after, CV_8UC3, 1.0 / n);
-    vision::DifferenceSpotParams p;
-    p.min_peak /= std::sqrt(n);
-    det = vision::detect_spot_difference3(mean_before, mean_on, mean_after, region, p);
+    const auto averaged_look = [&] {
+      const double n = n_on;
+      cv::Mat mean_on, mean_before, mean_after;
+      sum_on.convertTo(mean_on, CV_8UC3, 1.0 / n);
+      sum_before.convertTo(mean_before, CV_8UC3, 1.0 / n);
+      sum_after.convertTo(mean_after, CV_8UC3, 1.0 / n);
+      vision::DifferenceSpotParams p;
+      p.min_peak /= std::sqrt(n);
+      return vision::detect_spot_difference3(mean_before, mean_on, mean_after, region, p);
+    };
+    det = averaged_look();
+    for (int i = 0; !det && n_on == 1 + kPairs && i < kMorePairs; ++i) {
+      if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
+      auto on_i = devices_.camera->grab();
+      if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+      auto off_i = devices_.camera->grab();
+      if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
+      if (!off_i || !on_i) break;
+      cv::accumulate(on_i->image_bgr, sum_on);
+      cv::accumulate(last_off, sum_before);
+      cv::accumulate(off_i->image_bgr, sum_after);
+      last_off = off_i->image_bgr;
+      if (i + 1 == kMorePairs) {
+        n_on += kMorePairs;
+        det = averaged_look();
+      }
+    }
   }
   if (!det) return Status(StatusCode::device_error, "no laser spot found");
   return det->pixel;

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 namespace ldv::control {
 namespace {
@@ -98,9 +99,11 @@ void record(PointingOutcome& out, const Observation& o, double aim_range_m,
 
 // Ranges to refocus for when no spot was seen with the LDV focused at `tried_m`: halving from
 // the far end of the scene, skipping those within a factor 1.5 of the range already tried.
+// Only ranges of 20 m and more: a nearer spot is bright enough to be found at almost any focus
+// (and each look that finds nothing costs the plant's long frame average, ~1.2 s).
 std::vector<double> refocus_ranges(const PointingRequest& req, double tried_m) {
   std::vector<double> out;
-  for (double r = req.far_m; r >= req.near_m; r *= 0.5) {
+  for (double r = req.far_m; r >= std::max(req.near_m, 20.0); r *= 0.5) {
     if (r < 1.5 * tried_m && r > tried_m / 1.5) continue;
     out.push_back(r);
   }
@@ -112,13 +115,26 @@ std::vector<double> refocus_ranges(const PointingRequest& req, double tried_m) {
 // an affine map from PTU counts to pixels (exact for a plane over a few counts), and the count
 // pair it predicts closest to the destination, not tried yet, is the next command. Needs three
 // non-collinear spots within 12 px; empty otherwise.
-std::optional<PanTilt> local_count_search(
-    const std::vector<std::pair<PanTilt, Eigen::Vector2d>>& seen, const Eigen::Vector2d& dest,
-    PanTilt res, double tol_px) {
+// On a depth edge the spots near the destination fall on two surfaces: only those on the surface
+// of the spot closest to the destination (triangulated distance within 3 %) enter the fit, so
+// the map is the destination's side of the edge.
+struct SeenSpot {
+  PanTilt first;            // PTU
+  Eigen::Vector2d second;   // spot pixel
+  double distance_m = 0.0;  // triangulated
+};
+
+std::optional<PanTilt> local_count_search(const std::vector<SeenSpot>& seen,
+                                          const Eigen::Vector2d& dest, PanTilt res, double tol_px) {
   if (!(res.pan_rad > 0) || !(res.tilt_rad > 0)) return std::nullopt;
-  std::vector<const std::pair<PanTilt, Eigen::Vector2d>*> near;
+  const SeenSpot* closest = nullptr;
   for (const auto& o : seen)
-    if ((o.second - dest).norm() < 12.0) near.push_back(&o);
+    if (!closest || (o.second - dest).norm() < (closest->second - dest).norm()) closest = &o;
+  std::vector<const SeenSpot*> near;
+  for (const auto& o : seen)
+    if ((o.second - dest).norm() < 12.0 &&
+        std::abs(o.distance_m - closest->distance_m) < 0.03 * closest->distance_m)
+      near.push_back(&o);
   if (near.size() < 3) return std::nullopt;
   // Least squares: spot = A [pan_count, tilt_count] + b, counts relative to the last spot's.
   const PanTilt ref = near.back()->first;
@@ -203,7 +219,34 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   auto hint = plant.ptu_position();
   PanTilt current = hint ? *hint : PanTilt{};
   int lost = 0;
-  std::vector<std::pair<PanTilt, Eigen::Vector2d>> seen;  // (PTU, spot) of every observation
+  std::vector<SeenSpot> seen;  // (PTU, spot, distance) of every observation
+  const PanTilt res = plant.ptu_resolution();
+  // Every count pair looked at, with the sum of its spots: repeated looks at one pair average the
+  // detection noise (a faint far spot's centroid scatters by a few tenths of a pixel).
+  struct PairLooks {
+    PanTilt ptu;
+    Eigen::Vector2d sum{0, 0};
+    int n = 0;
+  };
+  std::vector<PairLooks> looks;
+  const auto same_pair = [&](PanTilt a, PanTilt b) {
+    const double rp = res.pan_rad > 0 ? res.pan_rad : 1e-9;
+    const double rt = res.tilt_rad > 0 ? res.tilt_rad : 1e-9;
+    return std::abs(a.pan_rad - b.pan_rad) < 0.5 * rp &&
+           std::abs(a.tilt_rad - b.tilt_rad) < 0.5 * rt;
+  };
+  const auto add_look = [&](PanTilt p, const Eigen::Vector2d& spot) -> std::size_t {
+    std::size_t k = 0;
+    while (k < looks.size() && !same_pair(looks[k].ptu, p)) ++k;
+    if (k == looks.size()) looks.push_back({p, {0, 0}, 0});
+    looks[k].sum += spot;
+    ++looks[k].n;
+    return k;
+  };
+  const auto mean_spot = [&](std::size_t k) -> Eigen::Vector2d {
+    return looks[k].sum / looks[k].n;
+  };
+  const double reachable_px = 2.0 * opt.tolerance_px;
   struct ErrorSample {
     double inv_range;  // 1 / aimed range
     double along_px;   // signed spot error along the epipolar line (+: beyond the aim point)
@@ -216,19 +259,70 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     out.device_time_s = clock.now_s() - t_start;
     return out;
   };
+  // When no count pair gets closer (PTU quantisation on a grazing wall, where one count moves the
+  // spot by pixels, or a depth edge the beam reaches only short of the destination pixel): the
+  // best count pair looked at, if its mean spot is within twice the tolerance, is where the
+  // pointing ends - the PTU goes back there, the outcome says "converged (best reachable count
+  // pair)" with that pair's measured error. Otherwise the failure `fail` is reported.
+  const auto finish_best = [&](Status fail, std::string why) {
+    std::optional<std::size_t> best;
+    for (std::size_t k = 0; k < looks.size(); ++k)
+      if (!best || (mean_spot(k) - req.destination_px).norm() <
+                       (mean_spot(*best) - req.destination_px).norm())
+        best = k;
+    if (!best || (mean_spot(*best) - req.destination_px).norm() > reachable_px)
+      return done(std::move(fail), std::move(why));
+    const std::size_t b = *best;
+    if (!same_pair(looks[b].ptu, current)) {
+      if (Status s = plant.move_ptu(looks[b].ptu, stop); !s.ok())
+        return done(s, "move refused or failed");
+      ++out.iterations;
+      auto o = observe(plant, rig, cam, req, opt.spot_retries, stop);
+      if (!o) return done(o.status(), "observation failed");
+      current = o->ptu;
+      record(out, *o, out.history.empty() ? 0.0 : out.history.back().aim_range_m,
+             req.destination_px);
+      if (o->spot && same_pair(o->ptu, looks[b].ptu)) add_look(o->ptu, *o->spot);
+    }
+    const Eigen::Vector2d m = mean_spot(b);
+    out.spot_px = m;
+    out.final_error_px = (m - req.destination_px).norm();
+    out.converged = out.final_error_px <= reachable_px && same_pair(current, looks[b].ptu);
+    if (!out.converged) return done(std::move(fail), std::move(why));
+    return done({}, "converged (best reachable count pair, " + why + ")");
+  };
   for (int it = 1; it <= opt.max_iterations; ++it) {
     if (stop.stop_requested()) return done({StatusCode::cancelled, "pointing cancelled"}, "stop");
-    const geom::Ray3 aim_ray = ray_for(aim_px);
-    const Eigen::Vector3d target = aim_ray.origin + range * aim_ray.direction;
-    const auto inv = geom::point_beam_at(rig, target, current);
-    if (!inv)
+    // PTU command for the aim pixel's camera ray at `range`; also the aim point and its depth.
+    const auto aim_at = [&](const Eigen::Vector2d& px)
+        -> std::optional<std::tuple<PanTilt, Eigen::Vector3d, double>> {
+      const geom::Ray3 r = ray_for(px);
+      const Eigen::Vector3d t = r.origin + range * r.direction;
+      const auto inv = geom::point_beam_at(rig, t, current);
+      if (!inv) return std::nullopt;
+      const double depth = (t - r.origin).dot(axis);
+      return std::tuple{best_quantised(rig, cam, inv->ptu, res, depth, px), t, depth};
+    };
+    auto aimed = aim_at(aim_px);
+    if (!aimed)
       return done({StatusCode::out_of_range, "no PTU angles send the beam to that pixel"},
                   "inverse pointing failed");
-    const double z = (target - aim_ray.origin).dot(axis);
-    PanTilt cmd = best_quantised(rig, cam, inv->ptu, plant.ptu_resolution(), z, aim_px);
-    if (const auto local =
-            local_count_search(seen, req.destination_px, plant.ptu_resolution(), opt.tolerance_px))
+    auto [cmd, target, z] = *aimed;
+    if (const auto local = local_count_search(seen, req.destination_px, res, opt.tolerance_px))
       cmd = *local;
+    if (!looks.empty() && out.spot_px && same_pair(cmd, current)) {
+      // The same count pair again would show the same spot. Shift the aim pixel by the residual
+      // (calibration error) once; if that still gives this pair, nothing closer is predicted.
+      const Eigen::Vector2d shifted = aim_px + (req.destination_px - *out.spot_px);
+      const auto again = aim_at(shifted);
+      if (!again || same_pair(std::get<0>(*again), current))
+        return finish_best(
+            {StatusCode::timeout, "pointing cannot get closer than its best count pair"},
+            "no closer count pair");
+      aim_px = shifted;
+      std::tie(cmd, target, z) = *again;
+    }
+    const geom::Ray3 aim_ray = ray_for(aim_px);
     plant.expect_spot_at_range(target.norm());
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
     out.iterations = it;
@@ -263,19 +357,70 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       // The beam landed where the camera cannot see it (occluded, off the image): try the other
       // half of the bracket.
       if (++lost > 2)
-        return done({StatusCode::device_error, "laser spot lost"}, "spot not found three times");
-      range = inverse_middle(lo, hi) == range ? inverse_middle(lo, range) : inverse_middle(lo, hi);
+        return finish_best({StatusCode::device_error, "laser spot lost"},
+                           "spot not found three times");
+      // Where the beam leaves the image tells which side was not seen: the camera watched the
+      // beam's whole image inside the frame, so a spot that is not there landed where the beam's
+      // image is outside it. The side whose exit is nearer the aimed range (in 1 / range) is
+      // tried first; the far side by aiming at the scene's far end (the lab's top rows: the
+      // beam aimed short at the 172 m building lands beside the frame, never nearer). When the
+      // whole beam images inside the frame (occluded, not detected), the near bracket half.
+      const auto exit_gap = [&](double to) -> std::optional<double> {
+        const auto ray_now = geom::laser_ray(rig, current.pan_rad, current.tilt_rad);
+        if (!ray_now) return std::nullopt;
+        const geom::Rigid3 cam_from_ldv =
+            geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad).inverse();
+        for (int k = 1; k <= 48; ++k) {
+          const double inv_r = 1.0 / range + (1.0 / to - 1.0 / range) * k / 48.0;
+          const auto px = geom::project(
+              cam.intrinsics,
+              cam_from_ldv * (ray_now->virtual_source_in_ldv + ray_now->direction_in_ldv / inv_r));
+          if (!px || !geom::in_image(cam.intrinsics, *px, 8.0))
+            return std::abs(inv_r - 1.0 / range);
+        }
+        return std::nullopt;
+      };
+      const auto far_gap = exit_gap(hi), near_gap = exit_gap(lo);
+      if (far_gap && (!near_gap || *far_gap < *near_gap) && range < 0.99 * hi)
+        range = hi;
+      else
+        range =
+            inverse_middle(lo, hi) == range ? inverse_middle(lo, range) : inverse_middle(lo, hi);
       continue;
     }
-    seen.emplace_back(obs->ptu, *obs->spot);
-    const Eigen::Vector2d err = *obs->spot - req.destination_px;
-    if (err.norm() <= opt.tolerance_px) {
+    seen.push_back({obs->ptu, *obs->spot, obs->tri->distance_m});
+    const std::size_t here = add_look(obs->ptu, *obs->spot);
+    if ((mean_spot(here) - req.destination_px).norm() <= opt.tolerance_px) {
       out.converged = true;
+      out.spot_px = mean_spot(here);
+      out.final_error_px = (mean_spot(here) - req.destination_px).norm();
       return done({}, "converged");
     }
     if (req.accept_spot && req.accept_spot(*obs->spot, *obs->tri)) {
       out.accepted = true;
       return done({}, "accepted short of the destination");
+    }
+    // Just outside the tolerance: look again from here (no move) and average, up to three looks;
+    // the detection's scatter, not the aim, may be what is left.
+    while (looks[here].n < 3 && (mean_spot(here) - req.destination_px).norm() <= reachable_px) {
+      auto again = observe(plant, rig, cam, req, 0, stop);
+      if (!again) return done(again.status(), "observation failed");
+      if (!again->spot || !same_pair(again->ptu, looks[here].ptu)) break;
+      add_look(again->ptu, *again->spot);
+    }
+    if (looks[here].n > 1) {
+      obs->spot = mean_spot(here);
+      obs->tri = geom::triangulate_spot(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad,
+                                        obs->ptu.pan_rad, obs->ptu.tilt_rad, *obs->spot);
+      out.spot_px = obs->spot;
+      out.final_error_px = (*obs->spot - req.destination_px).norm();
+      out.history.back().spot_px = obs->spot;
+      out.history.back().error_px = out.final_error_px;
+      if (out.final_error_px <= opt.tolerance_px) {
+        out.converged = true;
+        out.spot = obs->tri;
+        return done({}, "converged");
+      }
     }
     // Which side of the aim point did the beam land? Along the beam, farther hits image farther
     // along the epipolar line.
@@ -339,12 +484,13 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       aim_px += req.destination_px - *obs->spot;
     }
     if ((hi - lo) < 1e-4 * range && !consistent)
-      return done({StatusCode::device_error, "cannot converge: the destination is on a depth edge"},
-                  "bracket collapsed");
+      return finish_best(
+          {StatusCode::device_error, "cannot converge: the destination is on a depth edge"},
+          "bracket collapsed");
     range = next;
   }
-  return done({StatusCode::timeout, "pointing did not converge within the iteration limit"},
-              "iteration cap");
+  return finish_best({StatusCode::timeout, "pointing did not converge within the iteration limit"},
+                     "iteration cap");
 }
 
 PointingOutcome point_paper(PointingPlant& plant, const geom::RigCalibration& calib, Clock& clock,
