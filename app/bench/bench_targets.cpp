@@ -106,6 +106,10 @@ bool set_param(ldv::vision::TargetParams* p, const std::string& key, double v) {
     p->bg_rate = v;
   else if (key == "bg_rate_foreground")
     p->bg_rate_foreground = v;
+  else if (key == "use_motion_extent")
+    p->use_motion_extent = v != 0.0;
+  else if (key == "motion_lag_frames")
+    p->motion_lag_frames = static_cast<int>(v);
   else if (key == "ghost_edge_ratio")
     p->ghost_edge_ratio = v;
   else
