@@ -264,6 +264,8 @@ TEST(EngineAudio, AutomaticModePlaysWhileTheMissionListens) {
   ASSERT_NE(s, nullptr);
   EXPECT_FALSE(s->audio.playing) << "still playing " << s->device_time_s - t_off
                                  << " s after the mission stopped";
+  // The mission ran for seconds of real time: the status bar's engine rate has been measured.
+  EXPECT_GT(s->engine_ticks_per_s, 0.0);
   engine.stop();
 }
 

@@ -270,6 +270,13 @@ CameraPose Engine::camera_pose() {
 void Engine::publish(bool grab_frame) {
   ++tick_;
   state_.tick = tick_;
+  if (const auto now = std::chrono::steady_clock::now();
+      now - rate_since_ >= std::chrono::seconds(1)) {
+    state_.engine_ticks_per_s =
+        double(tick_ - rate_since_tick_) / std::chrono::duration<double>(now - rate_since_).count();
+    rate_since_ = now;
+    rate_since_tick_ = tick_;
+  }
   if (devices_.clock) state_.device_time_s = devices_.clock->now_s();
   audio_->refresh(state_.audio, state_.devices, state_.device_time_s);
   DeviceStates& d = state_.devices;

@@ -4,6 +4,7 @@
 // the engine thread with its own stop token, so CancelCurrent (or the engine's destruction) stops
 // a running pointing or focus promptly. Every PTU move goes through the safety interlock.
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <memory>
@@ -121,6 +122,9 @@ class Engine {
   Snapshot state_;
   std::optional<geom::Triangulation> last_spot_;
   std::uint64_t tick_ = 0;
+  // Snapshots published per second of real time (the status bar's engine rate), over >= 1 s.
+  std::chrono::steady_clock::time_point rate_since_ = std::chrono::steady_clock::now();
+  std::uint64_t rate_since_tick_ = 0;
   std::optional<double> last_poll_s_;   // device time of the last device-state poll (none: poll)
   std::unique_ptr<EngineAudio> audio_;  // live audio: pipeline, sink, meters, recording
 
