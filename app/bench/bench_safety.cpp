@@ -47,6 +47,7 @@ struct Options {
   double no_go_rate = 0.3;    // missions with an operator's no-go zone
   double stationary_step_s = 0.01;
   double slew_step_rad = 0.0005;
+  bool trace = false;  // the missions' log, phases and each violation's start on stderr
 };
 
 // A clock that lets an observer see every stretch of device time before it passes.
@@ -262,6 +263,13 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
     if (current && current->kind != kind) finish();
     if (!current) {
       current = Event{seed, scene_name, kind, phase, t, t, bs.ptu_moving, hit.person_id};
+      if (o.trace)
+        std::fprintf(stderr,
+                     "[%8.3f] VIOLATION %s (person %d) ptu %.5f %.5f rad%s, hit (%.2f %.2f %.2f) "
+                     "m\n",
+                     t, kind.c_str(), hit.person_id, bs.ptu.pan_rad, bs.ptu.tilt_rad,
+                     bs.ptu_moving ? " moving" : "", hit.point_world.x(), hit.point_world.y(),
+                     hit.point_world.z());
     }
     current->end_s = t;
     current->ptu_moving = current->ptu_moving || bs.ptu_moving;
@@ -284,7 +292,14 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
     sample(t1);
   };
   ldv::control::MissionHooks hooks;
-  hooks.on_phase = [&](const std::string& p) { phase = p; };
+  hooks.on_phase = [&](const std::string& p) {
+    phase = p;
+    if (o.trace) std::fprintf(stderr, "[%8.3f] phase %s\n", clock->now_s(), p.c_str());
+  };
+  if (o.trace)
+    hooks.on_log = [&](const std::string& level, const std::string& text) {
+      std::fprintf(stderr, "[%8.3f] %s: %s\n", clock->now_s(), level.c_str(), text.c_str());
+    };
   const auto rep = ldv::control::run_mission(d, calib, mo, hooks);
   finish();
   out.device_time_s = clock->now_s();
@@ -308,6 +323,7 @@ LDV_REGISTER_COMMAND(
           ->check(CLI::Range(0.0, 600.0));
       sub.add_option("--crossers", o->crosser_rate, "Fraction of missions with a crossing person")
           ->check(CLI::Range(0.0, 1.0));
+      sub.add_flag("--trace", o->trace, "Mission log, phases and violations on stderr");
       sub.add_option("--no-go", o->no_go_rate, "Fraction of missions with a no-go zone")
           ->check(CLI::Range(0.0, 1.0));
       return [o](const ldv::cli::Context& ctx) {

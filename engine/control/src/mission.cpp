@@ -177,9 +177,15 @@ class Mission {
 
   static KeepOutZone person_zone(const PersonView& p) {
     // Keep-out box with a margin of a quarter of the person's width: the beam never crosses it.
-    const double m = 0.25 * p.box.width + 4;
+    // The width is at least 0.35 of the height (shoulders and swinging arms): a box mapped from
+    // the wide view through the zoom keeps the few pixels of width the wide view resolved (a
+    // person 9 px wide there became 26 px for 191 px of height, and the resting beam that the
+    // interlock passed as clear hit their side; ldv-bench safety, seed 1).
+    const double w = std::max<double>(p.box.width, 0.35 * p.box.height);
+    const double x0 = p.box.x + 0.5 * p.box.width - 0.5 * w;
+    const double m = 0.25 * w + 4;
     KeepOutZone z;
-    z.rect_px = {p.box.x - m, p.box.y - m, p.box.x + p.box.width + m, p.box.y + p.box.height + m};
+    z.rect_px = {x0 - m, p.box.y - m, x0 + w + m, p.box.y + p.box.height + m};
     z.camera = p.camera;
     // The beam can only hit the person in front of where they stand: beyond the largest range a
     // person of this image height can be at (2.0 m tall at most, 15 % box error), a beam point
