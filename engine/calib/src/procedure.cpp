@@ -30,24 +30,6 @@ Result<CameraAim> camera_now(DeviceSet& d) {
   return CameraAim{p->pan_rad, p->tilt_rad, p->zoom_position};
 }
 
-// Inner-corner hull of a detected board: spots inside it are certainly on the board.
-std::vector<cv::Point2f> board_hull(const std::vector<cv::Point2f>& corners, const BoardSpec& b) {
-  const int c = b.inner_cols, r = b.inner_rows;
-  return {corners[0], corners[c - 1], corners[r * c - 1], corners[(r - 1) * c]};
-}
-
-// Focus the LDV for a distance with the focus law known so far (before the focus-curve step: the
-// default eq. 13 coefficients, good to a few tens of steps). A defocused spot is large and its
-// speckle blobs scatter its centroid by pixels, so every spot is measured in focus.
-Status focus_for(DeviceSet& d, const geom::FocusLaw& law, double distance_m) {
-  const double step = law.step_for_distance(distance_m);
-  if (!std::isfinite(step)) return {};
-  const int want = law.clamp_step(step);
-  const auto now = d.ldv->focus_step();
-  if (now && std::abs(*now - want) <= 3) return {};
-  return d.ldv->set_focus_step(want);
-}
-
 int widest_zoom(const geom::RigCalibration& cal) {
   return cal.intrinsics.entries().front().zoom_position;
 }
@@ -159,7 +141,7 @@ Result<PointedSpot> point_at_click(DeviceSet& d, const geom::RigCalibration& cal
       ++out.iterations;
       range_m = std::max(0.5, tri->t_camera_m);
       // Refocus for the range found; the next spot is then small and its centre unbiased.
-      if (s = focus_for(d, cal.focus, tri->distance_m); !s.ok()) return s;
+      if (s = focus_for(*d.ldv, cal.focus, tri->distance_m); !s.ok()) return s;
       const auto step_now = d.ldv->focus_step();
       if (!step_now) return step_now.status();
       search = std::max(20.0, std::min(search, 3.0 * out.click_error_px + 15.0));
@@ -176,6 +158,20 @@ Result<PointedSpot> point_at_click(DeviceSet& d, const geom::RigCalibration& cal
     }
   }
   return out;
+}
+
+std::vector<cv::Point2f> board_hull(const std::vector<cv::Point2f>& corners, const BoardSpec& b) {
+  const int c = b.inner_cols, r = b.inner_rows;
+  return {corners[0], corners[c - 1], corners[r * c - 1], corners[(r - 1) * c]};
+}
+
+Status focus_for(Vibrometer& ldv, const geom::FocusLaw& law, double distance_m) {
+  const double step = law.step_for_distance(distance_m);
+  if (!std::isfinite(step)) return {};
+  const int want = law.clamp_step(step);
+  const auto now = ldv.focus_step();
+  if (now && std::abs(*now - want) <= 3) return {};
+  return ldv.set_focus_step(want);
 }
 
 ProcedureResult run_calibration(DeviceSet& d, CalibrationOperator& op, const ProcedureOptions& o,
@@ -266,7 +262,7 @@ ProcedureResult run_calibration(DeviceSet& d, CalibrationOperator& op, const Pro
           ldv_from_cam * (pose->camera_from_board * Eigen::Vector3d(0.5 * span_x, 0.5 * span_y, 0));
       const auto home = geom::laser_ray(rig, 0.0, 0.0);
       if (home) {
-        s = focus_for(d, w.calibration().focus, (centre - home->virtual_source_in_ldv).norm());
+        s = focus_for(*d.ldv, w.calibration().focus, (centre - home->virtual_source_in_ldv).norm());
         if (!s.ok()) return finish(in_step("extrinsics", s));
       }
     }

@@ -61,23 +61,8 @@ class InterlockedPtu final : public PanTiltUnit {
   const std::stop_token& stop_;
 };
 
-// Inner-corner hull of a detected board: spots inside it are certainly on the board.
-std::vector<cv::Point2f> board_hull(const std::vector<cv::Point2f>& corners,
-                                    const calib::BoardSpec& b) {
-  const int c = b.inner_cols, r = b.inner_rows;
-  return {corners[0], corners[c - 1], corners[r * c - 1], corners[(r - 1) * c]};
-}
-
-// The LDV focused for a distance with the focus law known so far (a defocused spot is large and
-// its speckle scatters the centroid by pixels).
-Status focus_for(Vibrometer& ldv, const geom::FocusLaw& law, double distance_m) {
-  const double step = law.step_for_distance(distance_m);
-  if (!std::isfinite(step)) return {};
-  const int want = law.clamp_step(step);
-  const auto now = ldv.focus_step();
-  if (now && std::abs(*now - want) <= 3) return {};
-  return ldv.set_focus_step(want);
-}
+using calib::board_hull;
+using calib::focus_for;
 
 // "the simulator" -> "The simulator" at the start of a sentence.
 std::string capitalised(std::string s) {

@@ -111,6 +111,17 @@ ProcedureResult run_calibration(DeviceSet& devices, CalibrationOperator& op,
 Result<SpotMeasurement> measure_spot(DeviceSet& devices, const vision::SpotSearchRegion& region,
                                      const vision::DifferenceSpotParams& params = {});
 
+// Inner-corner hull of a detected board (its four outer inner corners): spots inside it are
+// certainly on the board.
+std::vector<cv::Point2f> board_hull(const std::vector<cv::Point2f>& corners_px,
+                                    const BoardSpec& board);
+
+// Focuses the LDV for a distance with the focus law known so far (before the focus-curve step: the
+// default eq. 13 coefficients, good to a few tens of steps); within 3 steps it is left alone. A
+// defocused spot is large and its speckle blobs scatter its centroid by pixels, so every spot is
+// measured in focus.
+Status focus_for(Vibrometer& ldv, const geom::FocusLaw& law, double distance_m);
+
 // Moves camera and zoom, then the PTU to the given angles (waits for both to settle).
 Status aim_camera(DeviceSet& devices, const CameraAim& aim);
 Status move_ptu(DeviceSet& devices, double pan_rad, double tilt_rad);
