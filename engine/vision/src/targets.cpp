@@ -318,7 +318,11 @@ std::vector<cv::Rect> TargetDetector::motion_boxes(const cv::Mat& frame_bgr,
     cv::boxFilter(ones, count, CV_8U, cv::Size(3, 3), cv::Point(-1, -1), false);
     const cv::Mat kept = moved & (count >= 3);
     if (cv::countNonZero(kept) < params_.motion_min_px_per_row * p.height) continue;
-    out[i] = cv::boundingRect(kept) + region.tl();
+    // A walking person's outline moves over their whole height; a standing one who only moves
+    // a part (turns, sways) keeps their blob.
+    const cv::Rect bb = cv::boundingRect(kept) + region.tl();
+    if (bb.height < params_.motion_min_height_ratio * p.height) continue;
+    out[i] = bb;
   }
   recent_.push_back(frame_bgr.clone());
   while (static_cast<int>(recent_.size()) > lag) recent_.erase(recent_.begin());

@@ -112,6 +112,7 @@ struct TargetParams {
   bool use_motion_extent = true;
   int motion_lag_frames = 2;
   double motion_min_px_per_row = 0.5;
+  double motion_min_height_ratio = 0.7;  // ... and spanning at least this x its box height
   int motion_margin_px = 6;  // the search region is the predicted box grown by this (+ 2 |v|)
 };
 
