@@ -4,6 +4,7 @@
 #if __has_include("ldv/sim/sim_devices.h") && __has_include("ldv/vision/targets.h")
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "ldv/control/mission.h"
@@ -33,8 +34,10 @@ TEST(MissionSim, ReachesListeningWithoutEverMeasuringOnThePerson) {
   o.duration_s = 30;
   o.max_listen_s = 0.3;
   std::vector<Seen> seen;
+  std::vector<std::string> tested;  // first selection's labels, in the order they were tested
   MissionHooks hooks;
-  hooks.on_measured = [&](std::size_t, const MissionCandidate& c) {
+  hooks.on_measured = [&](std::size_t selection, const MissionCandidate& c) {
+    if (selection == 0) tested.push_back(c.label);
     if (!c.pointed) return;
     const auto t = sim::ldv_truth(*d.ldv);
     ASSERT_TRUE(t.has_value());
@@ -55,6 +58,21 @@ TEST(MissionSim, ReachesListeningWithoutEverMeasuringOnThePerson) {
   EXPECT_GT(r.detection_to_listening_s(), 0.0);
   EXPECT_FALSE(seen.empty());
   for (const Seen& x : seen) EXPECT_FALSE(x.person) << "a candidate was measured on the person";
+  // The top-ranked candidate is tested first (its level bounds the others), each one once.
+  ASSERT_EQ(tested.size(), s.candidates.size());
+  EXPECT_EQ(tested.front(), "L1");
+  for (const auto& c : s.candidates)
+    EXPECT_EQ(std::count(tested.begin(), tested.end(), c.label), 1) << c.label;
+  // Listening happens on the chosen surface: the PTU rests on its angles and the focus on its
+  // step, whether the mission returned there or tested it last.
+  const MissionSelection& last = r.selections.back();
+  ASSERT_GE(last.chosen, 0);
+  const MissionCandidate& chosen = last.candidates[std::size_t(last.chosen)];
+  const auto at = d.ptu->position();
+  ASSERT_TRUE(at.ok());
+  EXPECT_NEAR(at->pan_rad, chosen.ptu.pan_rad, 1e-6);
+  EXPECT_NEAR(at->tilt_rad, chosen.ptu.tilt_rad, 1e-6);
+  EXPECT_EQ(d.ldv->focus_step().value_or(-1), chosen.focus_step.value_or(-2));
 }
 
 // The overlays the engine publishes come from the mission's hooks: person tracks that cover the

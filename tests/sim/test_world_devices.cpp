@@ -146,6 +146,35 @@ TEST(WorldDevices, CameraMovesAndZoomCostTravelTime) {
   EXPECT_EQ(cam.move_to(deg_to_rad(200.0), 0.0).code(), StatusCode::out_of_range);
 }
 
+// start_zoom returns after the command's round trip; the lens travels while other devices work,
+// a position read half-way reports the zoom of that instant, and await_zoom ends at the arrival.
+TEST(WorldDevices, CameraZoomStartsWithoutWaitingAndAwaitEndsOnArrival) {
+  Rig r;
+  SimPtzCamera cam(r.world, r.clock, 1);
+  const PtzParams& p = r.world->scene().ptz;
+  const double t0 = r.clock->now_s();
+  ASSERT_TRUE(cam.start_zoom(p.zoom_max / 2).ok());
+  EXPECT_NEAR(r.clock->now_s() - t0, p.serial_round_trip_s, 1e-12);
+  const double arrival = t0 + p.serial_round_trip_s + 0.5 * p.zoom_full_travel_s;
+  r.clock->sleep_until(t0 + p.serial_round_trip_s + 0.25 * p.zoom_full_travel_s);
+  const auto mid = cam.position();  // costs two round trips, read at their end
+  ASSERT_TRUE(mid.ok());
+  const double travelled = (r.clock->now_s() - t0 - p.serial_round_trip_s) / p.zoom_full_travel_s;
+  EXPECT_NEAR(mid->zoom_position, travelled * p.zoom_max, 1.0);
+  ASSERT_TRUE(cam.await_zoom().ok());
+  EXPECT_NEAR(r.clock->now_s(), arrival, 1e-9);
+  EXPECT_EQ(cam.position()->zoom_position, p.zoom_max / 2);
+  // Waiting again has nothing to wait for; a wait shorter than the travel times out.
+  const double t1 = r.clock->now_s();
+  ASSERT_TRUE(cam.await_zoom().ok());
+  EXPECT_NEAR(r.clock->now_s(), t1, 1e-12);
+  ASSERT_TRUE(cam.start_zoom(0).ok());
+  EXPECT_EQ(cam.await_zoom(0.1).code(), StatusCode::timeout);
+  ASSERT_TRUE(cam.await_zoom().ok());
+  EXPECT_EQ(cam.position()->zoom_position, 0);
+  EXPECT_EQ(cam.start_zoom(-1).code(), StatusCode::out_of_range);
+}
+
 TEST(WorldDevices, DeviceSetIsDeterministicForASeed) {
   auto run = [](std::uint64_t seed) {
     auto world = std::make_shared<World>(load_scene(scene_path("corridor")), seed);

@@ -174,6 +174,16 @@ class FaultyCamera final : public PtzCamera {
       if (auto s = generic_failure(*inj_, *e, "camera zoom", 1.0)) return *s;
     return pass(*inj_, FaultDevice::camera, in_->set_zoom(zoom));
   }
+  Status start_zoom(int zoom) override {
+    if (auto e = inj_->active(FaultDevice::camera))
+      if (auto s = generic_failure(*inj_, *e, "camera zoom", 1.0)) return *s;
+    return pass(*inj_, FaultDevice::camera, in_->start_zoom(zoom));
+  }
+  Status await_zoom(double timeout_s) override {
+    if (auto e = inj_->active(FaultDevice::camera))
+      if (auto s = generic_failure(*inj_, *e, "camera zoom wait", timeout_s)) return *s;
+    return pass(*inj_, FaultDevice::camera, in_->await_zoom(timeout_s));
+  }
   Result<PtzPosition> position() override {
     if (auto e = inj_->active(FaultDevice::camera))
       if (auto s = generic_failure(*inj_, *e, "camera position", 0.5)) return *s;

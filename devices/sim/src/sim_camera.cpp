@@ -33,6 +33,7 @@ Result<CameraFrame> SimPtzCamera::grab(double timeout_s) {
                   "camera: no frame within " + std::to_string(timeout_s) + " s"};
   }
   if (!clock_->sleep_until(t)) return Status{StatusCode::cancelled, "camera grab stopped"};
+  update_zoom_locked(t);  // a frame exposed while the lens travels shows the zoom of that instant
   CameraView v = view_;
   v.time_s = t;
   RenderOptions o = options_;
@@ -57,6 +58,7 @@ Status SimPtzCamera::move_to(double pan_rad, double tilt_rad) {
   const double travel = std::max(std::abs(pan_rad - view_.pan_rad) / params_.pan_speed_rad_s,
                                  std::abs(tilt_rad - view_.tilt_rad) / params_.tilt_speed_rad_s);
   clock_->sleep_for(travel);
+  update_zoom_locked(clock_->now_s());
   view_.pan_rad = pan_rad;
   view_.tilt_rad = tilt_rad;
   world_->set_camera_view(view_);
@@ -64,21 +66,58 @@ Status SimPtzCamera::move_to(double pan_rad, double tilt_rad) {
 }
 
 Status SimPtzCamera::set_zoom(int zoom_position) {
+  if (Status s = start_zoom(zoom_position); !s.ok()) return s;
+  return await_zoom();
+}
+
+Status SimPtzCamera::start_zoom(int zoom_position) {
   if (zoom_position < 0 || zoom_position > params_.zoom_max)
     return {StatusCode::out_of_range, "camera zoom " + std::to_string(zoom_position) +
                                           " outside [0, " + std::to_string(params_.zoom_max) + "]"};
   std::lock_guard lock(mutex_);
   clock_->sleep_for(params_.serial_round_trip_s);
-  clock_->sleep_for(params_.zoom_full_travel_s * std::abs(zoom_position - view_.zoom_position) /
-                    params_.zoom_max);
-  view_.zoom_position = zoom_position;
-  world_->set_camera_view(view_);
+  const double now = clock_->now_s();
+  update_zoom_locked(now);  // a zoom already in travel continues from where it is
+  zoom_from_ = view_.zoom_position;
+  zoom_to_ = zoom_position;
+  zoom_start_s_ = now;
+  zoom_end_s_ =
+      now + params_.zoom_full_travel_s * std::abs(zoom_position - zoom_from_) / params_.zoom_max;
   return {};
+}
+
+Status SimPtzCamera::await_zoom(double timeout_s) {
+  std::lock_guard lock(mutex_);
+  const double now = clock_->now_s();
+  if (zoom_end_s_ > now + timeout_s) {
+    clock_->sleep_for(timeout_s);
+    update_zoom_locked(clock_->now_s());
+    return {StatusCode::timeout,
+            "camera: zoom still travelling after " + std::to_string(timeout_s) + " s"};
+  }
+  clock_->sleep_until(zoom_end_s_);
+  update_zoom_locked(clock_->now_s());
+  return {};
+}
+
+void SimPtzCamera::update_zoom_locked(double now_s) {
+  if (zoom_end_s_ < zoom_start_s_) return;  // nothing in travel
+  int z = zoom_to_;
+  if (now_s < zoom_end_s_) {
+    const double a = (now_s - zoom_start_s_) / (zoom_end_s_ - zoom_start_s_);
+    z = zoom_from_ + static_cast<int>(std::lround(a * (zoom_to_ - zoom_from_)));
+  } else {
+    zoom_end_s_ = zoom_start_s_ - 1.0;  // arrived
+  }
+  if (z == view_.zoom_position) return;
+  view_.zoom_position = z;
+  world_->set_camera_view(view_);
 }
 
 Result<PtzPosition> SimPtzCamera::position() {
   std::lock_guard lock(mutex_);
   clock_->sleep_for(2 * params_.serial_round_trip_s);  // pan/tilt inquiry and zoom inquiry
+  update_zoom_locked(clock_->now_s());
   PtzPosition p;
   p.pan_rad = view_.pan_rad;
   p.tilt_rad = view_.tilt_rad;

@@ -107,6 +107,13 @@ class GuardedCamera final : public PtzCamera {
   Status set_zoom(int z) override {
     return g_.run("zoom", [&] { return in_->set_zoom(z); });
   }
+  // Both repeat safely: the zoom is absolute, and waiting again only waits.
+  Status start_zoom(int z) override {
+    return g_.run("zoom", [&] { return in_->start_zoom(z); });
+  }
+  Status await_zoom(double timeout_s) override {
+    return g_.run("zoom wait", [&] { return in_->await_zoom(timeout_s); });
+  }
   Result<PtzPosition> position() override {
     return g_.run("position", [&] { return in_->position(); });
   }

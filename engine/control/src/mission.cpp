@@ -146,8 +146,40 @@ class Mission {
       zoom = z;
     }
     if (Status s = d_.camera->move_to(pan, tilt); !s.ok()) return s;
-    if (Status s = d_.camera->set_zoom(zoom); !s.ok()) return s;
+    if (Status s = d_.camera->start_zoom(zoom); !s.ok()) return s;
+    // The lens travels for most of a second (2.5 s over the full range): the PTU and the focus
+    // use that time to get near where the candidates will be.
+    const bool aimed = pre_aim(p);
+    if (Status s = d_.camera->await_zoom(); !s.ok()) return s;
+    if (aimed) (void)d_.ptu->await_motion();  // best effort: pointing reads where it arrived
     return {};
+  }
+
+  // While zooming, with the laser off: the PTU starts towards the beam that meets, at the
+  // person's range, the point a fifth of their height above their head (the candidates are the
+  // surfaces around them, mostly behind and above; never the person), and the focus goes to
+  // that range. Returns whether a PTU move was started. Nothing here is needed for correctness:
+  // a refused or failed step only leaves the first candidate's slew and focus longer.
+  bool pre_aim(const PersonView& p) {
+    auto laser = d_.ldv->laser_on();
+    if (!laser || *laser) return false;  // the beam must be off while it moves unguarded
+    const geom::Intrinsics& k = p.camera.intrinsics;
+    // A person is about 1.7 m tall: their range from their image height in the wide view.
+    const double range_m =
+        std::clamp(1.7 * k.fy_px / std::max(8, p.box.height), o_.near_m, o_.far_m);
+    const Eigen::Vector2d above_head_px{p.box.x + 0.5 * p.box.width, p.box.y - 0.2 * p.box.height};
+    const geom::Ray3 ray = geom::camera_ray_in_ldv(calib_.extrinsics, k, p.camera.pan_rad,
+                                                   p.camera.tilt_rad, above_head_px);
+    bool moving = false;
+    auto at = d_.ptu->position();
+    if (at) {
+      if (const auto inv =
+              geom::point_beam_at(calib_.extrinsics, ray.origin + range_m * ray.direction, *at))
+        moving = d_.ptu->move_to(inv->ptu.pan_rad, inv->ptu.tilt_rad).ok();
+    }
+    (void)d_.ldv->set_focus_step(
+        static_cast<int>(std::lround(calib_.focus.step_for_distance(range_m))));
+    return moving;
   }
 
   // The person's box in the current (zoomed, centred) view: the old box mapped through the
@@ -326,6 +358,43 @@ class Mission {
     c.time_spent_s = now() - t0;
   }
 
+  // The order the candidates are tested in: the top-ranked one first (the likeliest to be
+  // chosen: its level bounds the others, which are then left as soon as their focus shows they
+  // cannot beat it; tested last instead, the weak ones ran into the wide focus sweeps and the
+  // 10-seed median rose from 6.5 s to 9.0 s), then the others in the order that closes the
+  // shortest round of slews back to it (the likeliest return). A slew is mostly accelerating
+  // and braking, so its time grows like the square root of its angle, and the PTU angles
+  // like the image distance.
+  static std::vector<std::size_t> test_order(const std::vector<MissionCandidate>& candidates) {
+    if (candidates.empty()) return {};
+    std::vector<std::size_t> order{0}, rest;
+    for (std::size_t i = 1; i < candidates.size(); ++i) rest.push_back(i);
+    if (rest.size() > 6) {  // too many orders to try: rank order
+      order.insert(order.end(), rest.begin(), rest.end());
+      return order;
+    }
+    auto slew_cost = [&](std::size_t a, std::size_t b) {
+      return std::sqrt((candidates[a].aim_px - candidates[b].aim_px).norm());
+    };
+    std::vector<std::size_t> best_rest = rest;
+    double best_cost = -1;
+    do {  // at most a handful of candidates: every order is tried
+      double cost = 0;
+      std::size_t at = 0;
+      for (const std::size_t next : rest) {
+        cost += slew_cost(at, next);
+        at = next;
+      }
+      cost += slew_cost(at, 0);
+      if (best_cost < 0 || cost < best_cost - 1e-9) {
+        best_cost = cost;
+        best_rest = rest;
+      }
+    } while (std::next_permutation(rest.begin(), rest.end()));
+    order.insert(order.end(), best_rest.begin(), best_rest.end());
+    return order;
+  }
+
   // Steps 2-6 for the person in `person` (camera still at person.camera).
   Result<MissionSelection> select(const PersonView& person) {
     MissionSelection sel;
@@ -362,7 +431,8 @@ class Mission {
     }
     if (h_.on_selection) h_.on_selection(sel);
     double best_level = 0;
-    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
+    const std::vector<std::size_t> order = test_order(sel.candidates);
+    for (const std::size_t i : order) {
       MissionCandidate& c = sel.candidates[i];
       if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
       phase("testing " + c.label);
@@ -386,17 +456,20 @@ class Mission {
     if (best < 0) return Status(StatusCode::device_error, "no candidate could be measured");
     sel.chosen = best;
     const MissionCandidate& c = sel.candidates[best];
-    // Back to the best surface: its PTU angles and focus step are known, no search needed.
+    // Back to the best surface: its PTU angles and focus step are known, no search needed. The
+    // last one tested is still there (its level reads end on its spot, at its focus step).
     phase("returning to " + c.label);
     t = now();
     watch_.tick();
-    Status focused;
-    if (Status s =
-            plant_.move_ptu(c.ptu, stop_, [&] { focused = d_.ldv->set_focus_step(*c.focus_step); });
-        !s.ok())
-      return s;
-    watch_.set_beam(c.ptu);
-    if (!focused.ok()) return focused;
+    if (std::size_t(best) != order.back()) {
+      Status focused;
+      if (Status s = plant_.move_ptu(c.ptu, stop_,
+                                     [&] { focused = d_.ldv->set_focus_step(*c.focus_step); });
+          !s.ok())
+        return s;
+      watch_.set_beam(c.ptu);
+      if (!focused.ok()) return focused;
+    }
     step("return", t);
     sel.listening_s = now();
     if (h_.on_selection) h_.on_selection(sel);

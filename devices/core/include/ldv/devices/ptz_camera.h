@@ -39,6 +39,14 @@ class PtzCamera {
   virtual Status move_to(double pan_rad, double tilt_rad) = 0;
   // Zoom direct; returns once the zoom has arrived.
   virtual Status set_zoom(int zoom_position) = 0;
+  // Zoom direct without waiting: other devices can move while the lens travels; await_zoom()
+  // returns once it has arrived. A camera that cannot report the end of a zoom separately (the
+  // default) zooms in start_zoom() and has nothing left to wait for.
+  virtual Status start_zoom(int zoom_position) { return set_zoom(zoom_position); }
+  virtual Status await_zoom(double timeout_s = 10.0) {
+    (void)timeout_s;
+    return {};
+  }
   virtual Result<PtzPosition> position() = 0;
   virtual Result<PtzLimits> limits() = 0;
 };

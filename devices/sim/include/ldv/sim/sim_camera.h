@@ -22,6 +22,8 @@ class SimPtzCamera final : public PtzCamera {
   Result<CameraFrame> grab(double timeout_s = 1.0) override;
   Status move_to(double pan_rad, double tilt_rad) override;
   Status set_zoom(int zoom_position) override;
+  Status start_zoom(int zoom_position) override;
+  Status await_zoom(double timeout_s = 10.0) override;
   Result<PtzPosition> position() override;
   Result<PtzLimits> limits() override;
 
@@ -42,6 +44,11 @@ class SimPtzCamera final : public PtzCamera {
   CameraView last_view_;
   std::uint64_t sequence_ = 0;
   double last_frame_time_s_ = -1.0;
+  // The zoom in travel (start_zoom): from zoom_from_ at zoom_start_s_ to view_.zoom_position's
+  // target zoom_to_ at zoom_end_s_, linear in zoom position like set_zoom's travel time.
+  int zoom_from_ = 0, zoom_to_ = 0;
+  double zoom_start_s_ = 0.0, zoom_end_s_ = -1.0;
+  void update_zoom_locked(double now_s);
 };
 
 }  // namespace ldv::sim
