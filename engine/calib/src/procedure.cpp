@@ -174,6 +174,45 @@ Status focus_for(Vibrometer& ldv, const geom::FocusLaw& law, double distance_m) 
   return ldv.set_focus_step(want);
 }
 
+Status focus_on_board(Vibrometer& ldv, const geom::RigCalibration& calibration,
+                      const CameraAim& camera, const geom::Rigid3& camera_from_board,
+                      const BoardSpec& board) {
+  const geom::RigExtrinsics& rig = calibration.extrinsics;
+  const geom::Rigid3 ldv_from_cam = geom::ldv_from_camera(rig, camera.pan_rad, camera.tilt_rad);
+  const double span_x = board.square_m * (board.inner_cols - 1);
+  const double span_y = board.square_m * (board.inner_rows - 1);
+  const Eigen::Vector3d centre =
+      ldv_from_cam * (camera_from_board * Eigen::Vector3d(0.5 * span_x, 0.5 * span_y, 0));
+  const auto home = geom::laser_ray(rig, 0.0, 0.0);
+  if (!home) return {};
+  return focus_for(ldv, calibration.focus, (centre - home->virtual_source_in_ldv).norm());
+}
+
+std::vector<Eigen::Vector3d> dark_square_targets(const BoardSpec& board,
+                                                 const geom::Rigid3& camera_from_board,
+                                                 const geom::Intrinsics& k,
+                                                 const cv::Mat& frame_bgr, std::size_t want) {
+  cv::Mat grey;
+  cv::cvtColor(frame_bgr, grey, cv::COLOR_BGR2GRAY);
+  std::vector<Eigen::Vector3d> targets;
+  for (int j = 0; j + 1 < board.inner_rows; ++j) {
+    for (int i = 0; i + 1 < board.inner_cols; ++i) {
+      const Eigen::Vector3d p_cam =
+          camera_from_board *
+          Eigen::Vector3d((i + 0.5) * board.square_m, (j + 0.5) * board.square_m, 0.0);
+      const auto px = geom::project(k, p_cam);
+      if (!px || !geom::in_image(k, *px, 2.0)) continue;
+      const int x = static_cast<int>(std::lround(px->x()));
+      const int y = static_cast<int>(std::lround(px->y()));
+      if (grey.at<std::uint8_t>(y, x) < 110) targets.push_back(p_cam);
+    }
+  }
+  if (targets.size() <= want) return targets;
+  std::vector<Eigen::Vector3d> pick;  // spread over the dark squares
+  for (std::size_t t = 0; t < want; ++t) pick.push_back(targets[t * targets.size() / want]);
+  return pick;
+}
+
 ProcedureResult run_calibration(DeviceSet& d, CalibrationOperator& op, const ProcedureOptions& o,
                                 std::stop_token stop) {
   ProcedureResult r;
@@ -255,43 +294,12 @@ ProcedureResult run_calibration(DeviceSet& d, CalibrationOperator& op, const Pro
     const std::vector<cv::Point2f> hull = board_hull(det.corners_px, board);
     const geom::RigExtrinsics& rig = w.calibration().extrinsics;  // the design until solved
     const geom::Rigid3 ldv_from_cam = geom::ldv_from_camera(rig, cam->pan_rad, cam->tilt_rad);
-    const double span_x = board.square_m * (board.inner_cols - 1);
-    const double span_y = board.square_m * (board.inner_rows - 1);
-    {
-      const Eigen::Vector3d centre =
-          ldv_from_cam * (pose->camera_from_board * Eigen::Vector3d(0.5 * span_x, 0.5 * span_y, 0));
-      const auto home = geom::laser_ray(rig, 0.0, 0.0);
-      if (home) {
-        s = focus_for(*d.ldv, w.calibration().focus, (centre - home->virtual_source_in_ldv).norm());
-        if (!s.ok()) return finish(in_step("extrinsics", s));
-      }
-    }
-    // Targets: the centres of the dark squares inside the inner corners. A spot on a white square
-    // saturates the red channel and shows mostly as a grey change (the detector rightly refuses
-    // it); on a dark square it is clean and a focused spot stays inside the square.
+    s = focus_on_board(*d.ldv, w.calibration(), *cam, pose->camera_from_board, board);
+    if (!s.ok()) return finish(in_step("extrinsics", s));
     const geom::Intrinsics k = w.calibration().intrinsics.at(cam->zoom_position);
-    cv::Mat grey;
-    cv::cvtColor(frame->image_bgr, grey, cv::COLOR_BGR2GRAY);
-    std::vector<Eigen::Vector3d> targets;
-    for (int j = 0; j + 1 < board.inner_rows; ++j) {
-      for (int i = 0; i + 1 < board.inner_cols; ++i) {
-        const Eigen::Vector3d p_cam =
-            pose->camera_from_board *
-            Eigen::Vector3d((i + 0.5) * board.square_m, (j + 0.5) * board.square_m, 0.0);
-        const auto px = geom::project(k, p_cam);
-        if (!px || !geom::in_image(k, *px, 2.0)) continue;
-        const int x = static_cast<int>(std::lround(px->x()));
-        const int y = static_cast<int>(std::lround(px->y()));
-        if (grey.at<std::uint8_t>(y, x) < 110) targets.push_back(p_cam);
-      }
-    }
-    // Spread the requested number of spots over the dark squares.
-    const size_t want = static_cast<size_t>(o.spots_per_side * o.spots_per_side);
-    if (targets.size() > want) {
-      std::vector<Eigen::Vector3d> pick;
-      for (size_t t = 0; t < want; ++t) pick.push_back(targets[t * targets.size() / want]);
-      targets = pick;
-    }
+    const std::vector<Eigen::Vector3d> targets =
+        dark_square_targets(board, pose->camera_from_board, k, frame->image_bgr,
+                            static_cast<std::size_t>(o.spots_per_side * o.spots_per_side));
     geom::PanTilt hint;
     for (const Eigen::Vector3d& p_cam : targets) {
       if (stop.stop_requested()) return finish(Status(StatusCode::cancelled, "stopped"));

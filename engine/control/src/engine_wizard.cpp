@@ -62,7 +62,6 @@ class InterlockedPtu final : public PanTiltUnit {
 };
 
 using calib::board_hull;
-using calib::focus_for;
 
 // "the simulator" -> "The simulator" at the start of a sentence.
 std::string capitalised(std::string s) {
@@ -335,42 +334,14 @@ Status EngineWizard::spot_grid(const cv::Mat& frame, const calib::CameraAim& cam
   const calib::BoardSpec& board = options_.wizard.board;
   const geom::RigExtrinsics rig = wizard_->calibration().extrinsics;  // the design until solved
   const geom::Rigid3 ldv_from_cam = geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad);
-  const double span_x = board.square_m * (board.inner_cols - 1);
-  const double span_y = board.square_m * (board.inner_rows - 1);
-  {
-    const Eigen::Vector3d centre =
-        ldv_from_cam * (camera_from_board * Eigen::Vector3d(0.5 * span_x, 0.5 * span_y, 0));
-    if (const auto home = geom::laser_ray(rig, 0.0, 0.0)) {
-      Status s = focus_for(*guarded_.ldv, wizard_->calibration().focus,
-                           (centre - home->virtual_source_in_ldv).norm());
-      if (!s.ok()) return s;
-    }
-  }
-  // Targets: the centres of the dark squares inside the inner corners (a spot on a white square
-  // saturates the red channel and shows mostly as a grey change; on a dark one it is clean).
+  if (Status s = calib::focus_on_board(*guarded_.ldv, wizard_->calibration(), cam,
+                                       camera_from_board, board);
+      !s.ok())
+    return s;
   const geom::Intrinsics k = wizard_->calibration().intrinsics.at(cam.zoom_position);
-  cv::Mat grey;
-  cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
-  std::vector<Eigen::Vector3d> targets;
-  for (int j = 0; j + 1 < board.inner_rows; ++j) {
-    for (int i = 0; i + 1 < board.inner_cols; ++i) {
-      const Eigen::Vector3d p_cam =
-          camera_from_board *
-          Eigen::Vector3d((i + 0.5) * board.square_m, (j + 0.5) * board.square_m, 0.0);
-      const auto px = geom::project(k, p_cam);
-      if (!px || !geom::in_image(k, *px, 2.0)) continue;
-      const int x = static_cast<int>(std::lround(px->x()));
-      const int y = static_cast<int>(std::lround(px->y()));
-      if (grey.at<std::uint8_t>(y, x) < 110) targets.push_back(p_cam);
-    }
-  }
-  const std::size_t want =
-      static_cast<std::size_t>(options_.spots_per_side * options_.spots_per_side);
-  if (targets.size() > want) {
-    std::vector<Eigen::Vector3d> pick;
-    for (std::size_t t = 0; t < want; ++t) pick.push_back(targets[t * targets.size() / want]);
-    targets = pick;
-  }
+  const std::vector<Eigen::Vector3d> targets = calib::dark_square_targets(
+      board, camera_from_board, k, frame,
+      static_cast<std::size_t>(options_.spots_per_side * options_.spots_per_side));
   geom::PanTilt hint;
   int found = 0, tried = 0;
   const int board_no = static_cast<int>(wizard_->boards().size());

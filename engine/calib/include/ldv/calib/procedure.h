@@ -122,6 +122,21 @@ std::vector<cv::Point2f> board_hull(const std::vector<cv::Point2f>& corners_px,
 // measured in focus.
 Status focus_for(Vibrometer& ldv, const geom::FocusLaw& law, double distance_m);
 
+// Focuses the LDV (focus_for) for the range from the beam's home pose to the centre of a board
+// at `camera_from_board`, with the rig as known so far (the design until solved).
+Status focus_on_board(Vibrometer& ldv, const geom::RigCalibration& calibration,
+                      const CameraAim& camera, const geom::Rigid3& camera_from_board,
+                      const BoardSpec& board);
+
+// The laser targets on a board seen in `frame_bgr` at intrinsics `k`: the centres of the dark
+// squares inside the inner corners, in the camera frame, spread over at most `want` of them. A
+// spot on a white square saturates the red channel and shows mostly as a grey change (the spot
+// detector rightly refuses it); on a dark square it is clean and a focused spot stays inside.
+std::vector<Eigen::Vector3d> dark_square_targets(const BoardSpec& board,
+                                                 const geom::Rigid3& camera_from_board,
+                                                 const geom::Intrinsics& k,
+                                                 const cv::Mat& frame_bgr, std::size_t want);
+
 // Moves camera and zoom, then the PTU to the given angles (waits for both to settle).
 Status aim_camera(DeviceSet& devices, const CameraAim& aim);
 Status move_ptu(DeviceSet& devices, double pan_rad, double tilt_rad);
