@@ -102,6 +102,9 @@ TEST(CalibrationFile, MalformedFilesGiveClearErrors) {
        "spot_pixel_error_px"},
       {"zero_focal", "fx_px: 938.", "fx_px: -1.", "fx_px"},
       {"focus_range", "min_step: 0", "min_step: 5000", "min_step"},
+      // A garbled matrix header (from fuzz_calibration_file: OpenCV asked for 48 GB for it).
+      {"garbled_rows", "rows: 3", "rows:iiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiiii 3", "camera_r0"},
+      {"four_rows", "rows: 3", "rows: 4", "camera_r0"},
   };
   for (const BadCase& bc : cases) {
     std::string t = text;

@@ -91,6 +91,14 @@ class Reader {
       fail(where + key, n.empty() ? "is missing" : "must be a 3x3 opencv-matrix");
       return r;
     }
+    // The header is checked before OpenCV reads the matrix: it allocates rows x cols as given,
+    // and a garbled "rows" made it ask for 48 GB (found by fuzz_calibration_file).
+    const cv::FileNode rows = n["rows"], cols = n["cols"], data = n["data"];
+    if (!rows.isInt() || !cols.isInt() || int(rows) != 3 || int(cols) != 3 || !data.isSeq() ||
+        data.size() != 9) {
+      fail(where + key, "must be a 3x3 opencv-matrix (rows: 3, cols: 3, 9 data values)");
+      return r;
+    }
     cv::Mat m;
     try {
       n >> m;
