@@ -8,8 +8,10 @@
 #if __has_include("ldv/sim/truth.h") && __has_include("ldv/control/engine.h") && \
                                                       __has_include("ldv/vision/spot.h")
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -132,6 +134,8 @@ struct MethodStats {
   int correct_refusals = 0;  // unreachable and the method said it could not converge
   int best_pair = 0;         // converged on its best reachable count pair (outside tolerance)
   std::vector<double> final_error_reachable_px;  // runs other than correct refusals
+  // Per scene (corridor, lab): runs, successes and depth-jump runs, to show the set covers both.
+  std::map<std::string, std::array<int, 3>> per_scene;
 };
 
 LDV_REGISTER_COMMAND(
@@ -240,6 +244,10 @@ LDV_REGISTER_COMMAND(
             if (!refusal_ok) st.final_error_reachable_px.push_back(std::min(err, 1e3));
             st.jump_runs += jump;
             st.jump_success += jump && ok;
+            auto& sc = st.per_scene[scene];
+            ++sc[0];
+            sc[1] += ok;
+            sc[2] += jump;
             st.iterations.push_back(out.iterations);
             st.final_error_px.push_back(std::min(err, 1e3));
             st.device_time_s.push_back(out.device_time_s);
@@ -286,6 +294,11 @@ LDV_REGISTER_COMMAND(
           r.metric(p + "_depth_jump_runs", s.jump_runs);
           r.metric(p + "_depth_jump_success_rate",
                    s.jump_runs ? double(s.jump_success) / s.jump_runs : 0);
+          for (const auto& [scene_name, c] : s.per_scene) {
+            r.metric(p + "_" + scene_name + "_runs", c[0]);
+            r.metric(p + "_" + scene_name + "_success_rate", c[0] ? double(c[1]) / c[0] : 0);
+            r.metric(p + "_" + scene_name + "_depth_jump_runs", c[2]);
+          }
           char b[256];
           std::snprintf(
               b, sizeof b, "| %s | %d | %.1f %% | %.0f | %.2f | %.2f | %.2f | %d (%.0f %% ok) |\n",

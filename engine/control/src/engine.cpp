@@ -110,19 +110,29 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
     off->image_bgr.convertTo(sum_before, CV_32FC3);
     off_after->image_bgr.convertTo(sum_after, CV_32FC3);
     cv::Mat last_off = off_after->image_bgr;
-    int n_on = 1;
-    for (int i = 0; i < kPairs; ++i) {
-      if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
-      // The laser is on again here (turned back on after the last laser-off frame).
+    // One more laser on/off pair of the alternation, added to the sums (the laser is on again
+    // when it starts: turned back on after the last laser-off frame). A laser command's failure
+    // is returned; `grabbed` is false when either frame could not be grabbed (nothing added).
+    bool grabbed = false;
+    const auto accumulate_pair = [&]() -> Status {
+      grabbed = false;
       auto on_i = devices_.camera->grab();
       if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
       auto off_i = devices_.camera->grab();
       if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
-      if (!off_i || !on_i) break;
+      if (!off_i || !on_i) return {};
       cv::accumulate(on_i->image_bgr, sum_on);
       cv::accumulate(last_off, sum_before);
       cv::accumulate(off_i->image_bgr, sum_after);
       last_off = off_i->image_bgr;
+      grabbed = true;
+      return {};
+    };
+    int n_on = 1;
+    for (int i = 0; i < kPairs; ++i) {
+      if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
+      if (Status s = accumulate_pair(); !s.ok()) return s;
+      if (!grabbed) break;
       ++n_on;
     }
     const auto averaged_look = [&] {
@@ -138,15 +148,8 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
     det = averaged_look();
     for (int i = 0; !det && n_on == 1 + kPairs && i < kMorePairs; ++i) {
       if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
-      auto on_i = devices_.camera->grab();
-      if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
-      auto off_i = devices_.camera->grab();
-      if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
-      if (!off_i || !on_i) break;
-      cv::accumulate(on_i->image_bgr, sum_on);
-      cv::accumulate(last_off, sum_before);
-      cv::accumulate(off_i->image_bgr, sum_after);
-      last_off = off_i->image_bgr;
+      if (Status s = accumulate_pair(); !s.ok()) return s;
+      if (!grabbed) break;
       if (i + 1 == kMorePairs) {
         n_on += kMorePairs;
         det = averaged_look();

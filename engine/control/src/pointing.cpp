@@ -20,6 +20,12 @@ double range_for_depth(const geom::Ray3& ray, const Eigen::Vector3d& axis, doubl
   return c > 1e-9 ? z / c : z;
 }
 
+// f / range under which a laser spot is faint (about 70 grey levels x pixels in the image).
+constexpr double kFaintFocalPerRange = 25.0;
+// A faint spot's single-pair estimate farther from the destination than this fraction of the
+// tolerance is checked on a neighbouring count pair (speckle; point_model).
+constexpr double kConfirmFraction = 0.5;
+
 double inverse_middle(double lo, double hi) {
   return 2.0 / (1.0 / lo + 1.0 / hi);
 }
@@ -227,6 +233,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     PanTilt ptu;
     Eigen::Vector2d sum{0, 0};
     int n = 0;
+    double depth_m = 0;  // camera depth of the first look's triangulated spot
   };
   std::vector<PairLooks> looks;
   const auto same_pair = [&](PanTilt a, PanTilt b) {
@@ -238,7 +245,13 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   const auto add_look = [&](PanTilt p, const Eigen::Vector2d& spot) -> std::size_t {
     std::size_t k = 0;
     while (k < looks.size() && !same_pair(looks[k].ptu, p)) ++k;
-    if (k == looks.size()) looks.push_back({p, {0, 0}, 0});
+    if (k == looks.size()) {
+      double depth = 0;
+      if (const auto tri = geom::triangulate_spot(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad,
+                                                  p.pan_rad, p.tilt_rad, spot))
+        depth = (tri->point_in_ldv - ray_for(req.destination_px).origin).dot(axis);
+      looks.push_back({p, {0, 0}, 0, depth});
+    }
     looks[k].sum += spot;
     ++looks[k].n;
     return k;
@@ -246,6 +259,39 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   const auto mean_spot = [&](std::size_t k) -> Eigen::Vector2d {
     return looks[k].sum / looks[k].n;
   };
+  // Speckle: the laser spot's image is a handful of bright grains spread over the spot, so its
+  // centroid sits a few tenths of a pixel (up to ~0.6 px on the faint 172 m building) off the
+  // beam's true landing point - the same offset for every look while the beam stays on the same
+  // patch of the surface, so looking again from the same count pair does not average it out.
+  // A neighbouring count pair moves the beam by more than the spot's diameter and shows a new
+  // grain pattern. The spot of pair k is therefore estimated from every pair looked at near the
+  // destination on the same surface: each one's mean spot, moved by the displacement the model
+  // predicts between that pair and pair k (a few counts: the calibration's error cancels, and
+  // the displacement hardly depends on the assumed depth), averaged one vote per pair. A pair
+  // whose moved spot lands more than 1.5 px from pair k's own is on another surface (a depth
+  // edge) or too far for the local model and is left out.
+  struct Fused {
+    Eigen::Vector2d px{0, 0};
+    int pairs = 0;
+  };
+  const auto fused = [&](std::size_t k) -> Fused {
+    Fused f;
+    const auto at_k = predict_spot_px(rig, cam, looks[k].ptu, looks[k].depth_m);
+    if (!at_k) return {mean_spot(k), 1};
+    for (std::size_t j = 0; j < looks.size(); ++j) {
+      const auto at_j = predict_spot_px(rig, cam, looks[j].ptu, looks[k].depth_m);
+      if (!at_j) continue;
+      const Eigen::Vector2d moved = mean_spot(j) + (*at_k - *at_j);
+      if (j != k &&
+          ((moved - mean_spot(k)).norm() > 1.5 || (mean_spot(j) - req.destination_px).norm() > 4.0))
+        continue;
+      f.px += moved;
+      ++f.pairs;
+    }
+    f.px /= f.pairs;
+    return f;
+  };
+  const auto fused_error = [&](std::size_t k) { return (fused(k).px - req.destination_px).norm(); };
   const double reachable_px = 2.0 * opt.tolerance_px;
   struct ErrorSample {
     double inv_range;  // 1 / aimed range
@@ -253,6 +299,9 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   };
   std::optional<ErrorSample> short_side, long_side, previous;
   int last_side = 0;
+  bool confirmed = false;       // the speckle check's neighbouring pair, once per destination
+  int extra_moves = 0;          // PTU moves within one iteration (the faint-spot re-look)
+  bool faint_relooked = false;  // at most once per destination
   auto done = [&](Status s, std::string note) {
     out.status = std::move(s);
     out.note = std::move(note);
@@ -267,11 +316,8 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   const auto finish_best = [&](Status fail, std::string why) {
     std::optional<std::size_t> best;
     for (std::size_t k = 0; k < looks.size(); ++k)
-      if (!best || (mean_spot(k) - req.destination_px).norm() <
-                       (mean_spot(*best) - req.destination_px).norm())
-        best = k;
-    if (!best || (mean_spot(*best) - req.destination_px).norm() > reachable_px)
-      return done(std::move(fail), std::move(why));
+      if (!best || fused_error(k) < fused_error(*best)) best = k;
+    if (!best || fused_error(*best) > reachable_px) return done(std::move(fail), std::move(why));
     const std::size_t b = *best;
     if (!same_pair(looks[b].ptu, current)) {
       if (Status s = plant.move_ptu(looks[b].ptu, stop); !s.ok())
@@ -284,7 +330,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
              req.destination_px);
       if (o->spot && same_pair(o->ptu, looks[b].ptu)) add_look(o->ptu, *o->spot);
     }
-    const Eigen::Vector2d m = mean_spot(b);
+    const Eigen::Vector2d m = fused(b).px;
     out.spot_px = m;
     out.final_error_px = (m - req.destination_px).norm();
     out.converged = out.final_error_px <= reachable_px && same_pair(current, looks[b].ptu);
@@ -325,7 +371,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     const geom::Ray3 aim_ray = ray_for(aim_px);
     plant.expect_spot_at_range(target.norm());
     if (Status s = plant.move_ptu(cmd, stop); !s.ok()) return done(s, "move refused or failed");
-    out.iterations = it;
+    out.iterations = it + extra_moves;
     auto obs = observe(plant, rig, cam, req, opt.spot_retries, stop);
     if (!obs) return done(obs.status(), "observation failed");
     current = obs->ptu;
@@ -353,18 +399,44 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
         }
       }
     }
+    if ((!obs->spot || !obs->tri) && !faint_relooked && res.pan_rad > 0 &&
+        cam.intrinsics.fx_px / target.norm() < kFaintFocalPerRange) {
+      // A far spot is faint: its light in the image falls as (f / range)^2, and at f / range
+      // under 25 (the lab's 172 m building at f = 2500 px: a focused spot peaks near 20 grey
+      // levels) whether the detector sees it depends on its speckle pattern, which stays the
+      // same while the beam stays on the same spot of the surface and the focus is unchanged,
+      // so looking again from here would mostly see the same. One PTU count to the side moves
+      // the spot by about half a pixel and the beam by more than its diameter on the surface:
+      // a new speckle pattern (and new camera noise). Once per destination, before the aim
+      // is moved elsewhere (the aimed range may well be right).
+      faint_relooked = true;
+      const PanTilt side{current.pan_rad + res.pan_rad, current.tilt_rad};
+      plant.expect_spot_at_range(target.norm());
+      if (Status s = plant.move_ptu(side, stop); !s.ok()) return done(s, "move refused or failed");
+      out.iterations = it + ++extra_moves;
+      auto again = observe(plant, rig, cam, req, opt.spot_retries, stop);
+      if (!again) return done(again.status(), "observation failed");
+      current = again->ptu;
+      record(out, *again, range, req.destination_px);
+      obs = std::move(again);
+    }
     if (!obs->spot || !obs->tri) {
       // The beam landed where the camera cannot see it (occluded, off the image): try the other
       // half of the bracket.
-      if (++lost > 2)
+      if (++lost > 3)
         return finish_best({StatusCode::device_error, "laser spot lost"},
-                           "spot not found three times");
+                           "spot not found four times");
       // Where the beam leaves the image tells which side was not seen: the camera watched the
       // beam's whole image inside the frame, so a spot that is not there landed where the beam's
       // image is outside it. The side whose exit is nearer the aimed range (in 1 / range) is
       // tried first; the far side by aiming at the scene's far end (the lab's top rows: the
-      // beam aimed short at the 172 m building lands beside the frame, never nearer). When the
-      // whole beam images inside the frame (occluded, not detected), the near bracket half.
+      // beam aimed short at the 172 m building lands beside the frame, never nearer). The near
+      // side: the spot is nearer than where the beam's image leaves the frame, so the aim moves
+      // past that exit by as much again in 1 / range (a step that keeps the new aim's beam
+      // image overlapping the part already watched, instead of halving the bracket towards
+      // the scene's near end: aimed at 4 m, the beam crosses the destination's ray there and
+      // misses a 1 m board at 20 m by metres). When the whole beam images inside the frame
+      // (occluded, not detected), the near bracket half.
       const auto exit_gap = [&](double to) -> std::optional<double> {
         const auto ray_now = geom::laser_ray(rig, current.pan_rad, current.tilt_rad);
         if (!ray_now) return std::nullopt;
@@ -381,8 +453,18 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
         return std::nullopt;
       };
       const auto far_gap = exit_gap(hi), near_gap = exit_gap(lo);
-      if (far_gap && (!near_gap || *far_gap < *near_gap) && range < 0.99 * hi)
+      // The beam's image spans about the same width in 1 / range whatever the aimed range (the
+      // parallax is linear in 1 / range), so aimed at the far end it watches everything from
+      // there back to the part seen now when the two gaps together span the unseen far side:
+      // one look then settles the far side, which goes first (seed 5: a 172 m destination
+      // aimed at the previous 18 m saw the beam leave the frame nearer on the near side, and
+      // the near steps never found it).
+      const bool far_in_one_look =
+          far_gap && near_gap && *far_gap + *near_gap >= 1.0 / range - 1.0 / hi;
+      if (far_gap && (!near_gap || *far_gap < *near_gap || far_in_one_look) && range < 0.99 * hi)
         range = hi;
+      else if (near_gap && 1.0 / range + 2.0 * *near_gap < 1.0 / lo)
+        range = 1.0 / (1.0 / range + 2.0 * *near_gap);
       else
         range =
             inverse_middle(lo, hi) == range ? inverse_middle(lo, range) : inverse_middle(lo, hi);
@@ -390,12 +472,83 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     }
     seen.push_back({obs->ptu, *obs->spot, obs->tri->distance_m});
     const std::size_t here = add_look(obs->ptu, *obs->spot);
-    if ((mean_spot(here) - req.destination_px).norm() <= opt.tolerance_px) {
+    // Ends the pointing on pair k when its fused spot is within the tolerance. When only pair
+    // k's own grains are behind that estimate, the spot is faint (f / range under 25: the
+    // grains are few and dim and the centroid scatters most; seed 5 and 1: up to 0.6 px off
+    // the truth) and its estimate is more than half the tolerance off the destination, the
+    // neighbouring count pair the model predicts closest to the destination is looked at first
+    // (once per destination, one PTU move counted as an iteration). The pointing ends there if
+    // its fused estimate (both pairs) is within the tolerance, else back on pair k if its own
+    // is; otherwise it goes on. Bright spots are taken on one pair (their centroid is within
+    // ~0.2 px of the truth; checking them too cost a median iteration on seed 5).
+    const auto try_converge = [&](std::size_t k,
+                                  const Observation& o) -> std::optional<PointingOutcome> {
+      const Fused f = fused(k);
+      const bool faint = cam.intrinsics.fx_px / o.tri->distance_m < kFaintFocalPerRange;
+      if (f.pairs < 2 && !confirmed && res.pan_rad > 0 && res.tilt_rad > 0 && faint &&
+          (f.px - req.destination_px).norm() > kConfirmFraction * opt.tolerance_px) {
+        confirmed = true;
+        const auto at_k = predict_spot_px(rig, cam, looks[k].ptu, looks[k].depth_m);
+        std::optional<PanTilt> side;
+        double side_e = 1e18;
+        for (int dp = -1; dp <= 1; ++dp) {
+          for (int dt = -1; dt <= 1; ++dt) {
+            if (dp == 0 && dt == 0) continue;
+            const PanTilt c{looks[k].ptu.pan_rad + dp * res.pan_rad,
+                            looks[k].ptu.tilt_rad + dt * res.tilt_rad};
+            const auto at_c = predict_spot_px(rig, cam, c, looks[k].depth_m);
+            if (!at_k || !at_c) continue;
+            const double e = (mean_spot(k) + (*at_c - *at_k) - req.destination_px).norm();
+            if (e < side_e) side_e = e, side = c;
+          }
+        }
+        if (side) {
+          const auto look_at = [&](PanTilt c) -> Status {
+            plant.expect_spot_at_range(o.tri->distance_m);
+            if (Status s = plant.move_ptu(c, stop); !s.ok()) return s;
+            out.iterations = it + ++extra_moves;
+            auto seen_now = observe(plant, rig, cam, req, opt.spot_retries, stop);
+            if (!seen_now) return seen_now.status();
+            current = seen_now->ptu;
+            record(out, *seen_now, range, req.destination_px);
+            if (seen_now->spot && seen_now->tri && same_pair(seen_now->ptu, c)) {
+              seen.push_back({seen_now->ptu, *seen_now->spot, seen_now->tri->distance_m});
+              add_look(seen_now->ptu, *seen_now->spot);
+            }
+            return {};
+          };
+          if (Status s = look_at(*side); !s.ok()) return done(s, "move or look failed");
+          // The pair the PTU is at now if its estimate is within the tolerance (no move back).
+          std::size_t best = k;
+          for (std::size_t j = 0; j < looks.size(); ++j)
+            if (same_pair(looks[j].ptu, *side) && same_pair(looks[j].ptu, current) &&
+                fused_error(j) <= opt.tolerance_px)
+              best = j;
+          if (fused_error(best) > opt.tolerance_px) return std::nullopt;
+          if (!same_pair(current, looks[best].ptu)) {
+            if (Status s = look_at(looks[best].ptu); !s.ok()) return done(s, "move or look failed");
+            if (!same_pair(current, looks[best].ptu)) return std::nullopt;
+          }
+          k = best;
+        }
+      } else if ((f.px - req.destination_px).norm() > opt.tolerance_px) {
+        return std::nullopt;
+      }
+      const Fused end = fused(k);
+      if ((end.px - req.destination_px).norm() > opt.tolerance_px) return std::nullopt;
       out.converged = true;
-      out.spot_px = mean_spot(here);
-      out.final_error_px = (mean_spot(here) - req.destination_px).norm();
-      return done({}, "converged");
-    }
+      out.spot_px = end.px;
+      out.final_error_px = (end.px - req.destination_px).norm();
+      if (!out.history.empty()) {
+        out.history.back().spot_px = end.px;
+        out.history.back().error_px = out.final_error_px;
+      }
+      return done({}, end.pairs > 1 ? "converged (speckle-averaged over " +
+                                          std::to_string(end.pairs) + " count pairs)"
+                                    : "converged");
+    };
+    if (fused_error(here) <= opt.tolerance_px)
+      if (auto end = try_converge(here, *obs)) return *end;
     if (req.accept_spot && req.accept_spot(*obs->spot, *obs->tri)) {
       out.accepted = true;
       return done({}, "accepted short of the destination");
@@ -416,10 +569,9 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       out.final_error_px = (*obs->spot - req.destination_px).norm();
       out.history.back().spot_px = obs->spot;
       out.history.back().error_px = out.final_error_px;
-      if (out.final_error_px <= opt.tolerance_px) {
-        out.converged = true;
+      if (fused_error(here) <= opt.tolerance_px && same_pair(current, looks[here].ptu)) {
         out.spot = obs->tri;
-        return done({}, "converged");
+        if (auto end = try_converge(here, *obs)) return *end;
       }
     }
     // Which side of the aim point did the beam land? Along the beam, farther hits image farther
