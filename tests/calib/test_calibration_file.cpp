@@ -148,6 +148,25 @@ TEST(CalibrationFile, MissingAndGarbageFiles) {
   EXPECT_NE(r.status().message().find(p), std::string::npos) << r.status().message();
 }
 
+// Inputs the fuzzer found (tests/fuzz/corpus/fuzz_calibration_file/regression_*): an allocation
+// of 48 GB and an uncaught std::length_error inside OpenCV's parser. Each is an error naming the
+// file now, never an exception or an abort.
+TEST(CalibrationFile, FuzzerRegressionInputsAreErrors) {
+  const std::filesystem::path dir =
+      std::filesystem::path(LDV_SOURCE_DIR) / "tests/fuzz/corpus/fuzz_calibration_file";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("regression_", 0) != 0) continue;
+    ++n;
+    Result<geom::RigCalibration> r = Status(StatusCode::io_error, "not run");
+    EXPECT_NO_THROW(r = load_calibration(e.path().string())) << e.path();
+    ASSERT_FALSE(r.ok()) << e.path();
+    EXPECT_NE(r.status().message().find(e.path().string()), std::string::npos)
+        << r.status().message();
+  }
+  EXPECT_GE(n, 2);
+}
+
 TEST(CalibrationFile, MismatchedDevicesAreReported) {
   const geom::RigCalibration c = sample();
   CalibrationMetadata meta{"sim-ptz", "sim-ptu", "sim-ldv", "", ""};

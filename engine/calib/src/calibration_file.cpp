@@ -180,7 +180,8 @@ Status save_calibration(const std::string& path, const geom::RigCalibration& c,
   return {};
 }
 
-Result<geom::RigCalibration> load_calibration(const std::string& path, CalibrationMetadata* meta) {
+namespace {
+Result<geom::RigCalibration> load_unguarded(const std::string& path, CalibrationMetadata* meta) {
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
@@ -317,6 +318,22 @@ Result<geom::RigCalibration> load_calibration(const std::string& path, Calibrati
   }
   if (meta) *meta = m;
   return c;
+}
+}  // namespace
+
+// OpenCV's parser throws on some malformed input beyond what the Reader checks (a string of
+// impossible length threw std::length_error: fuzz_calibration_file): any exception is the file's
+// fault and becomes an error naming it.
+Result<geom::RigCalibration> load_calibration(const std::string& path, CalibrationMetadata* meta) {
+  try {
+    return load_unguarded(path, meta);
+  } catch (const cv::Exception& ex) {
+    return Status(StatusCode::invalid_argument,
+                  "calibration file '" + path + "' could not be read: " + ex.err);
+  } catch (const std::exception& ex) {
+    return Status(StatusCode::invalid_argument,
+                  "calibration file '" + path + "' could not be read: " + ex.what());
+  }
 }
 
 Status check_calibration_matches(const geom::RigCalibration& c, const CalibrationMetadata& meta,
