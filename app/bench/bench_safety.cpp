@@ -263,13 +263,26 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
     if (current && current->kind != kind) finish();
     if (!current) {
       current = Event{seed, scene_name, kind, phase, t, t, bs.ptu_moving, hit.person_id};
-      if (o.trace)
+      if (o.trace) {
         std::fprintf(stderr,
                      "[%8.3f] VIOLATION %s (person %d) ptu %.5f %.5f rad%s, hit (%.2f %.2f %.2f) "
                      "m\n",
                      t, kind.c_str(), hit.person_id, bs.ptu.pan_rad, bs.ptu.tilt_rad,
                      bs.ptu_moving ? " moving" : "", hit.point_world.x(), hit.point_world.y(),
                      hit.point_world.z());
+        // Where the camera looks now: the people's true boxes and the hit point in its image.
+        ldv::sim::CameraView view = world->camera_view();
+        view.time_s = t;
+        const auto px = world->project(view, hit.point_world);
+        std::fprintf(
+            stderr, "           view pan %.4f tilt %.4f zoom %d, hit at px %s\n", view.pan_rad,
+            view.tilt_rad, view.zoom_position,
+            px ? (std::to_string(int(px->x())) + "," + std::to_string(int(px->y()))).c_str()
+               : "none");
+        for (const auto& b : ldv::sim::Truth(world).person_boxes(view))
+          std::fprintf(stderr, "           person %d box (%d %d %d %d), %d px\n", b.person_id,
+                       b.box.x, b.box.y, b.box.x + b.box.width, b.box.y + b.box.height, b.pixels);
+      }
     }
     current->end_s = t;
     current->ptu_moving = current->ptu_moving || bs.ptu_moving;

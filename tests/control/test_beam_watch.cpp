@@ -142,5 +142,37 @@ TEST_F(BeamWatchTest, ANeverStartedWatchDoesNothing) {
   EXPECT_TRUE(*ldv->laser_on());
 }
 
+TEST_F(BeamWatchTest, ABeamOutsideTheWatchedViewKeepsTheLaserOff) {
+  // The followed person stands 25-40 m away (the wall is at 30 m): a beam whose stretch from
+  // half the nearest of those ranges to the farthest images inside the view is watched; turned 0.1
+  // rad further it lands outside the image, where nobody walking into it would be seen, and the
+  // spot search is refused with the laser off.
+  BeamWatch watch(devices(), interlock);
+  KeepOutZone followed{{100, 150, 140, 270}, camera(), 40.0, "person", 25.0};
+  watch.start(noisy_wall(1), camera(), {followed});
+  const geom::PanTilt in_view = aim_at({450, 240});
+  watch.set_beam(in_view);
+  ASSERT_TRUE(ldv->set_laser(true).ok());
+  EXPECT_TRUE(interlock.beam_in_view(in_view, camera(), 12.5, 40.0));
+  EXPECT_FALSE(watch.hold_if_unwatched());
+  watch.look(noisy_wall(2));
+  EXPECT_FALSE(watch.beam_blocked());
+  EXPECT_TRUE(*ldv->laser_on());
+
+  const geom::PanTilt outside{in_view.pan_rad + 0.1, in_view.tilt_rad};
+  EXPECT_FALSE(interlock.beam_in_view(outside, camera(), 12.5, 40.0));
+  watch.set_beam(outside);
+  WatchedPlant watched(plant, watch);
+  const auto spot = watched.find_spot({}, {});
+  EXPECT_FALSE(spot.ok());
+  EXPECT_TRUE(watch.beam_blocked());
+  EXPECT_FALSE(*ldv->laser_on());
+  // Back in view: the next look finds the beam clear and the laser comes back on.
+  watch.set_beam(in_view);
+  watch.look(noisy_wall(3));
+  EXPECT_FALSE(watch.beam_blocked());
+  EXPECT_TRUE(*ldv->laser_on());
+}
+
 }  // namespace
 }  // namespace ldv::control

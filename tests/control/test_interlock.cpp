@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "fake_vibrometer.h"
 #include "ldv/control/interlock.h"
 #include "synthetic_plant.h"
 
@@ -75,6 +76,65 @@ TEST_F(InterlockTest, BeamBehindTheBackgroundDoesNotCount) {
   }
   EXPECT_LE(refused_near, refused_conservative);
   EXPECT_GE(refused_conservative, 1);
+}
+
+// A PTU that arrives at once and notes, for each move it starts, whether the laser was on.
+class InstantPtu final : public PanTiltUnit {
+ public:
+  explicit InstantPtu(Vibrometer& ldv) : ldv_(ldv) {}
+  std::string name() const override { return "instant"; }
+  Result<PtuLimits> limits() override {
+    PtuLimits l;
+    l.pan_resolution_rad = l.tilt_resolution_rad = 1e-4;
+    return l;
+  }
+  Status move_to(double pan_rad, double tilt_rad) override {
+    laser_during.push_back(ldv_.laser_on().value_or(true));
+    at_ = {pan_rad, tilt_rad};
+    return {};
+  }
+  Status move_by(double dp, double dt) override {
+    return move_to(at_.pan_rad + dp, at_.tilt_rad + dt);
+  }
+  Status set_speed(double, double) override { return {}; }
+  Status await_motion(double) override { return {}; }
+  Status halt() override { return {}; }
+  Result<geom::PanTilt> position() override { return at_; }
+
+  std::vector<bool> laser_during;
+
+ private:
+  Vibrometer& ldv_;
+  geom::PanTilt at_{0.1, 0.0};
+};
+
+TEST_F(InterlockTest, LongSlewsAreBlankedEvenWithNoZoneInTheWay) {
+  // No zone anywhere: the path check passes every slew, yet a slew of more than
+  // blank_slews_over_rad is made with the laser off (nobody unseen is swept), and the laser comes
+  // back on at the destination; a pointing correction of a few counts keeps it on.
+  SafetyInterlock lock(rig);
+  test::FakeVibrometer ldv(clock, {});
+  InstantPtu ptu(ldv);
+  ASSERT_TRUE(ldv.set_laser(true).ok());
+  const double limit = lock.options().blank_slews_over_rad;
+  ASSERT_GT(limit, 0.0);
+  ASSERT_TRUE(move_ptu_blanking(ptu, ldv, lock, {0.1 + 20 * limit, 0.0}, 1.0).ok());
+  ASSERT_TRUE(move_ptu_blanking(ptu, ldv, lock, {0.1 + 20 * limit, 0.5 * limit}, 1.0).ok());
+  ASSERT_EQ(ptu.laser_during.size(), 2u);
+  EXPECT_FALSE(ptu.laser_during[0]) << "a slew of 20 x the limit swept the beam";
+  EXPECT_TRUE(ptu.laser_during[1]) << "a move of half the limit was blanked";
+  EXPECT_TRUE(ldv.laser_on().value_or(false));
+  // A laser that was off stays off.
+  ASSERT_TRUE(ldv.set_laser(false).ok());
+  ASSERT_TRUE(move_ptu_blanking(ptu, ldv, lock, {0.1, 0.0}, 1.0).ok());
+  EXPECT_FALSE(ldv.laser_on().value_or(true));
+  // A negative limit blanks only slews across a zone.
+  InterlockOptions o;
+  o.blank_slews_over_rad = -1;
+  SafetyInterlock only_zones(rig, o);
+  ASSERT_TRUE(ldv.set_laser(true).ok());
+  ASSERT_TRUE(move_ptu_blanking(ptu, ldv, only_zones, {0.1 + 20 * limit, 0.0}, 1.0).ok());
+  EXPECT_TRUE(ptu.laser_during.back());
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 #include "ldv/control/beam_watch.h"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 namespace ldv::control {
 
@@ -58,6 +62,15 @@ void BeamWatch::start(const cv::Mat& reference_bgr, const CameraPose& camera,
   reference_ = reference_bgr.clone();
   camera_ = camera;
   fixed_ = std::move(fixed);
+  view_range_m_.reset();
+  for (const KeepOutZone& z : fixed_) {
+    if (!(z.near_m > 0) || !std::isfinite(z.far_m) || !(z.far_m > z.near_m)) continue;
+    if (!view_range_m_)
+      view_range_m_ = {z.near_m, z.far_m};
+    else
+      view_range_m_ = {std::min(view_range_m_->first, z.near_m),
+                       std::max(view_range_m_->second, z.far_m)};
+  }
   tracked_.clear();
   blocked_ = false;
   active_ = !reference_.empty();
@@ -94,7 +107,7 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
   if (!at && d_.ptu) {
     if (auto p = d_.ptu->position(); p) at = *p;
   }
-  const bool crossing = !at || !interlock_.check_pose(*at).ok();
+  const bool crossing = !at || !interlock_.check_pose(*at).ok() || unwatched(*at);
   if (crossing) {
     (void)d_.ldv->set_laser(false);
     blocked_ = true;
@@ -102,6 +115,19 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
     // Clear again: the laser this watch switched off comes back on.
     if (d_.ldv->set_laser(true).ok()) blocked_ = false;
   }
+}
+
+bool BeamWatch::unwatched(geom::PanTilt at) const {
+  if (!p_.require_beam_in_view || !view_range_m_) return false;
+  return !interlock_.beam_in_view(at, camera_, p_.view_near_fraction * view_range_m_->first,
+                                  view_range_m_->second, p_.view_margin_px);
+}
+
+bool BeamWatch::hold_if_unwatched() {
+  if (!active_ || !beam_ || !unwatched(*beam_)) return false;
+  if (d_.ldv) (void)d_.ldv->set_laser(false);
+  blocked_ = true;
+  return true;
 }
 
 Status WatchedPlant::move_ptu(geom::PanTilt target, std::stop_token stop) {
@@ -121,6 +147,9 @@ Result<Eigen::Vector2d> WatchedPlant::find_spot(const geom::EpipolarSegment& sea
   // The search switches the laser on: not while somebody is at the beam.
   if (watch_.beam_blocked())
     return Status(StatusCode::out_of_range, "beam watch: somebody is at the beam; no spot search");
+  // Nobody walking into a beam outside the view would be seen (nor can the spot be found there).
+  if (watch_.hold_if_unwatched())
+    return Status(StatusCode::device_error, "beam watch: the beam is outside the watched view");
   return inner_.find_spot(search, stop);
 }
 

@@ -126,6 +126,40 @@ std::optional<std::string> SafetyInterlock::crossed(geom::PanTilt ptu) const {
   return std::nullopt;
 }
 
+bool SafetyInterlock::beam_in_view(geom::PanTilt ptu, const CameraPose& camera, double near_m,
+                                   double far_m, double margin_px) const {
+  geom::RigExtrinsics rig;
+  {
+    std::lock_guard lock(mutex_);
+    rig = rig_;
+  }
+  const auto ray = geom::laser_ray(rig, ptu.pan_rad, ptu.tilt_rad);
+  if (!ray || !(far_m > near_m) || !(near_m >= 0)) return false;
+  const geom::Rigid3 ldv_from_cam = geom::ldv_from_camera(rig, camera.pan_rad, camera.tilt_rad);
+  const geom::Rigid3 cam_from_ldv = ldv_from_cam.inverse();
+  // Camera range along the beam: r(t)^2 = t^2 + 2 b t + c; the stretch r in [near, far].
+  const Eigen::Vector3d sc = ray->virtual_source_in_ldv - ldv_from_cam.translation;
+  const double b = ray->direction_in_ldv.dot(sc), c = sc.squaredNorm();
+  const double disc_far = b * b - (c - far_m * far_m);
+  if (!(disc_far > 0)) return false;
+  const double t_hi = -b + std::sqrt(disc_far);
+  const double disc_near = b * b - (c - near_m * near_m);
+  const double t_lo = std::max(0.0, disc_near > 0 ? -b + std::sqrt(disc_near) : 0.0);
+  if (!(t_hi > t_lo)) return false;
+  const auto& k = camera.intrinsics;
+  const int n = 16;
+  for (int i = 0; i < n; ++i) {
+    const double t = t_lo + (t_hi - t_lo) * double(i) / (n - 1);
+    const Eigen::Vector3d pc =
+        cam_from_ldv * (ray->virtual_source_in_ldv + t * ray->direction_in_ldv);
+    if (!(pc.z() > 1e-6)) return false;
+    const double u = k.fx_px * pc.x() / pc.z() + k.cx_px, v = k.fy_px * pc.y() / pc.z() + k.cy_px;
+    if (u < margin_px || v < margin_px || u > k.width_px - margin_px || v > k.height_px - margin_px)
+      return false;
+  }
+  return true;
+}
+
 Status SafetyInterlock::check_pose(geom::PanTilt ptu) const {
   std::lock_guard lock(mutex_);
   if (auto z = crossed(ptu))
@@ -237,9 +271,13 @@ Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterloc
   auto from = ptu.position();
   if (!from) return from.status();
   const bool small = small_move(*from, target, resolution_of(ptu, speeds));
-  if (check_path(interlock, *from, target, small).ok())
+  const double limit = interlock.options().blank_slews_over_rad;
+  const bool long_slew = limit >= 0 && std::max(std::abs(target.pan_rad - from->pan_rad),
+                                                std::abs(target.tilt_rad - from->tilt_rad)) > limit;
+  if (!long_slew && check_path(interlock, *from, target, small).ok())
     return slew(ptu, *from, target, speed_rad_s, small, while_moving, speeds);
-  // The slew would sweep the beam over a zone: it may still end somewhere safe.
+  // The slew would sweep the beam over a zone, or over people no camera sees: it may still end
+  // somewhere safe.
   if (Status s = interlock.check_pose(target); !s.ok()) return s;
   auto laser = ldv.laser_on();
   if (!laser) return laser.status();

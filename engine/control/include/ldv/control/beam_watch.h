@@ -28,6 +28,16 @@ struct BeamWatchParams {
   // The tallest person the far bound allows for (m), with the box error: a changed region of
   // image height h lies nearer than tallest_m * f / h (part of a person is no taller than all).
   double tallest_m = 2.3;
+  // The watch sees only its view: a resting beam whose stretch from view_near_fraction of the
+  // followed person's nearest range to their farthest (the fixed zones' range bounds) images
+  // outside it, `view_margin_px` in from the border, is unwatched, and the laser stays off there
+  // (ldv-bench safety, seed 19: the first move to a candidate left the beam outside the zoomed
+  // view, the spot searches kept the laser on there for seconds, and a crosser at 8 m, in front
+  // of the person at 20 m, walked into it unseen). The beam's first metres, nearer than that,
+  // stay outside a zoomed view whatever is done: nobody there can be seen.
+  bool require_beam_in_view = true;
+  double view_near_fraction = 0.5;
+  double view_margin_px = 2.0;
 };
 
 // Bounding boxes of the regions of `frame_bgr` that differ from `reference_bgr` (same still
@@ -64,8 +74,13 @@ class BeamWatch {
   // Looks at a frame the caller grabbed of the same view.
   void look(const cv::Mat& frame_bgr);
 
-  // Whether the last look found the resting beam crossing a zone (and switched the laser off).
+  // Whether the last look found the resting beam crossing a zone or out of view (and switched
+  // the laser off).
   bool beam_blocked() const { return blocked_; }
+  // Whether the beam where the caller last moved it is outside what the watch sees (no frame
+  // needed); when it is, the laser goes off and the watch counts as blocked until a look finds
+  // the beam clear and in view.
+  bool hold_if_unwatched();
   int looks() const { return looks_; }
 
  private:
@@ -76,7 +91,10 @@ class BeamWatch {
   cv::Mat reference_;
   CameraPose camera_;
   std::vector<KeepOutZone> fixed_, tracked_;
+  bool unwatched(geom::PanTilt at) const;
+
   std::optional<geom::PanTilt> beam_;
+  std::optional<std::pair<double, double>> view_range_m_;  // from the fixed zones
   double last_look_s_ = -1e300;
   int looks_ = 0;
 };

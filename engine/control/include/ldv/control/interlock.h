@@ -43,6 +43,15 @@ struct InterlockOptions {
   double beam_far_m = 300.0;
   int beam_samples = 64;
   int max_slew_samples = 4000;
+  // move_ptu_blanking makes every slew longer than this (PTU angle, either axis) with the laser
+  // off, even when its path passes the zones: the zones hold only what a camera saw, and while
+  // the camera is zoomed the beam's first metres lie outside its view (ldv-bench safety, seed 16:
+  // a slew between two candidates swept the beam over the followed person 3 m from the rig, out
+  // of the zoomed view). Blanking costs three LDV commands per slew: blanking every slew
+  // (2 mrad) cost the mission bench 0.07-0.4 s per mission (5 seeds, median +0.4 s), 30 mrad
+  // +0.03-0.07 s; the moves between candidates are longer than that, the pointing corrections
+  // shorter. Negative: blank only slews whose path crosses a zone.
+  double blank_slews_over_rad = 0.03;
 };
 
 class SafetyInterlock {
@@ -61,6 +70,12 @@ class SafetyInterlock {
   // ok, or out_of_range naming the zone the beam would cross.
   Status check_pose(geom::PanTilt ptu) const;
   Status check_slew(geom::PanTilt from, geom::PanTilt to) const;
+  const InterlockOptions& options() const { return o_; }
+  // Whether every point of the beam whose range from `camera` lies in [near_m, far_m] images
+  // inside that camera's image, `margin_px` in from its border: what a watch of that view can see
+  // walk into the beam. False when the beam misses the mirror or never reaches those ranges.
+  bool beam_in_view(geom::PanTilt ptu, const CameraPose& camera, double near_m, double far_m,
+                    double margin_px = 0.0) const;
 
  private:
   std::optional<std::string> crossed(geom::PanTilt ptu) const;
@@ -91,8 +106,10 @@ Status move_ptu_safely(PanTiltUnit& ptu, const SafetyInterlock& interlock, geom:
                        double speed_rad_s, std::stop_token stop = {},
                        const WhileMoving& while_moving = {}, PtuSpeeds* speeds = nullptr);
 
-// The same, except that a slew across a zone to a safe destination is made with the laser off
-// (switched back on on arrival if it was on). A destination inside a zone is still refused.
+// The same, except that a slew across a zone to a safe destination, or any slew longer than
+// InterlockOptions::blank_slews_over_rad, is made with the laser off (switched back on on
+// arrival if it was on). A destination inside a zone is
+// still refused.
 Status move_ptu_blanking(PanTiltUnit& ptu, Vibrometer& ldv, const SafetyInterlock& interlock,
                          geom::PanTilt target, double speed_rad_s, std::stop_token stop = {},
                          const WhileMoving& while_moving = {}, PtuSpeeds* speeds = nullptr);
