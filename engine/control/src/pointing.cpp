@@ -274,10 +274,15 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     Eigen::Vector2d px{0, 0};
     int pairs = 0;
   };
+  // Only for faint spots: a bright spot's centroid is within ~0.2 px of the truth, and moving a
+  // look a few pixels on a slanted corridor wall with the fronto-parallel model cost more than
+  // that (seed 1: a 22 m spot ended 1.5 px off).
   const auto fused = [&](std::size_t k) -> Fused {
     Fused f;
     const auto at_k = predict_spot_px(rig, cam, looks[k].ptu, looks[k].depth_m);
-    if (!at_k) return {mean_spot(k), 1};
+    if (!at_k || !(looks[k].depth_m > 0) ||
+        cam.intrinsics.fx_px / looks[k].depth_m >= kFaintFocalPerRange)
+      return {mean_spot(k), 1};
     for (std::size_t j = 0; j < looks.size(); ++j) {
       const auto at_j = predict_spot_px(rig, cam, looks[j].ptu, looks[k].depth_m);
       if (!at_j) continue;
@@ -399,8 +404,30 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
         }
       }
     }
+    // Where the beam's image leaves the frame, from the aimed range towards `to` (in 1 / range;
+    // empty when the whole image between them stays inside the frame).
+    const auto exit_gap = [&](double to) -> std::optional<double> {
+      const auto ray_now = geom::laser_ray(rig, current.pan_rad, current.tilt_rad);
+      if (!ray_now) return std::nullopt;
+      const geom::Rigid3 cam_from_ldv =
+          geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad).inverse();
+      for (int k = 1; k <= 48; ++k) {
+        const double inv_r = 1.0 / range + (1.0 / to - 1.0 / range) * k / 48.0;
+        const auto px = geom::project(
+            cam.intrinsics,
+            cam_from_ldv * (ray_now->virtual_source_in_ldv + ray_now->direction_in_ldv / inv_r));
+        if (!px || !geom::in_image(cam.intrinsics, *px, 8.0)) return std::abs(inv_r - 1.0 / range);
+      }
+      return std::nullopt;
+    };
+    // The farthest range whose spot the camera would see from here: the far end of the scene,
+    // or where the beam's image leaves the frame on the far side.
+    const auto far_seen_m = [&] {
+      const auto gap = exit_gap(hi);
+      return gap && 1.0 / range - *gap > 1.0 / hi ? 1.0 / (1.0 / range - *gap) : hi;
+    };
     if ((!obs->spot || !obs->tri) && !faint_relooked && res.pan_rad > 0 &&
-        cam.intrinsics.fx_px / target.norm() < kFaintFocalPerRange) {
+        cam.intrinsics.fx_px / far_seen_m() < kFaintFocalPerRange) {
       // A far spot is faint: its light in the image falls as (f / range)^2, and at f / range
       // under 25 (the lab's 172 m building at f = 2500 px: a focused spot peaks near 20 grey
       // levels) whether the detector sees it depends on its speckle pattern, which stays the
@@ -409,9 +436,14 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       // the spot by about half a pixel and the beam by more than its diameter on the surface:
       // a new speckle pattern (and new camera noise). Once per destination, before the aim
       // is moved elsewhere (the aimed range may well be right).
+      // Also when the aimed range is a bright one but the beam's image in the frame reaches the
+      // faint ranges (seed 1: a 172 m destination aimed at the previous 22 m, the whole beam
+      // in view, its faint spot missed at every refocus): then focused for the farthest.
       faint_relooked = true;
       const PanTilt side{current.pan_rad + res.pan_rad, current.tilt_rad};
-      plant.expect_spot_at_range(target.norm());
+      plant.expect_spot_at_range(cam.intrinsics.fx_px / target.norm() < kFaintFocalPerRange
+                                     ? target.norm()
+                                     : std::min(far_seen_m(), 0.8 * hi));
       if (Status s = plant.move_ptu(side, stop); !s.ok()) return done(s, "move refused or failed");
       out.iterations = it + ++extra_moves;
       auto again = observe(plant, rig, cam, req, opt.spot_retries, stop);
@@ -437,21 +469,6 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       // the scene's near end: aimed at 4 m, the beam crosses the destination's ray there and
       // misses a 1 m board at 20 m by metres). When the whole beam images inside the frame
       // (occluded, not detected), the near bracket half.
-      const auto exit_gap = [&](double to) -> std::optional<double> {
-        const auto ray_now = geom::laser_ray(rig, current.pan_rad, current.tilt_rad);
-        if (!ray_now) return std::nullopt;
-        const geom::Rigid3 cam_from_ldv =
-            geom::ldv_from_camera(rig, cam.pan_rad, cam.tilt_rad).inverse();
-        for (int k = 1; k <= 48; ++k) {
-          const double inv_r = 1.0 / range + (1.0 / to - 1.0 / range) * k / 48.0;
-          const auto px = geom::project(
-              cam.intrinsics,
-              cam_from_ldv * (ray_now->virtual_source_in_ldv + ray_now->direction_in_ldv / inv_r));
-          if (!px || !geom::in_image(cam.intrinsics, *px, 8.0))
-            return std::abs(inv_r - 1.0 / range);
-        }
-        return std::nullopt;
-      };
       const auto far_gap = exit_gap(hi), near_gap = exit_gap(lo);
       // The beam's image spans about the same width in 1 / range whatever the aimed range (the
       // parallax is linear in 1 / range), so aimed at the far end it watches everything from
