@@ -147,7 +147,9 @@ TEST_F(BeamWatchTest, ABeamOutsideTheWatchedViewKeepsTheLaserOff) {
   // half the nearest of those ranges to the farthest images inside the view is watched; turned 0.1
   // rad further it lands outside the image, where nobody walking into it would be seen, and the
   // spot search is refused with the laser off.
-  BeamWatch watch(devices(), interlock);
+  BeamWatchParams params;
+  params.require_beam_in_view = true;
+  BeamWatch watch(devices(), interlock, params);
   KeepOutZone followed{{100, 150, 140, 270}, camera(), 40.0, "person", 25.0};
   watch.start(noisy_wall(1), camera(), {followed});
   const geom::PanTilt in_view = aim_at({450, 240});

@@ -34,8 +34,10 @@ struct BeamWatchParams {
   // (ldv-bench safety, seed 19: the first move to a candidate left the beam outside the zoomed
   // view, the spot searches kept the laser on there for seconds, and a crosser at 8 m, in front
   // of the person at 20 m, walked into it unseen). The beam's first metres, nearer than that,
-  // stay outside a zoomed view whatever is done: nobody there can be seen.
-  bool require_beam_in_view = true;
+  // stay outside a zoomed view whatever is done: nobody there can be seen. Off by default: on
+  // seeds 1-20 of ldv-bench safety it removed seed 19's two events but halved the missions that
+  // reached listening (12 -> 6 of 20; the refused spot searches end candidates).
+  bool require_beam_in_view = false;
   double view_near_fraction = 0.5;
   double view_margin_px = 2.0;
 };
