@@ -45,6 +45,9 @@ class SyntheticPlant final : public PointingPlant {
         rng_(seed) {}
 
   double noise_px = 0.2;
+  // A fixed offset of the detected spot per PTU count pair, like a speckle grain pattern (the
+  // same for every look at one pair); none when 0.
+  double pair_bias_px = 0.0;
   double resolution_rad = geom::deg_to_rad(0.012857);
   int moves = 0;
 
@@ -65,7 +68,14 @@ class SyntheticPlant final : public PointingPlant {
     auto px = true_spot_px(at_);
     if (!px) return Status(StatusCode::device_error, "no spot");
     std::normal_distribution<double> n(0.0, noise_px);
-    return Eigen::Vector2d(px->x() + n(rng_), px->y() + n(rng_));
+    Eigen::Vector2d bias(0, 0);
+    if (pair_bias_px > 0) {
+      const auto cp = static_cast<long long>(std::llround(at_.pan_rad / resolution_rad));
+      const auto ct = static_cast<long long>(std::llround(at_.tilt_rad / resolution_rad));
+      const double angle = static_cast<double>((cp * 7919 + ct * 104729) % 360) * geom::kPi / 180;
+      bias = pair_bias_px * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    }
+    return Eigen::Vector2d(px->x() + bias.x() + n(rng_), px->y() + bias.y() + n(rng_));
   }
 
   void set_ptu(geom::PanTilt p) { at_ = p; }

@@ -237,5 +237,45 @@ TEST(PaperPointing, ConvergesSlowlyOnASmoothSurface) {
   }
 }
 
+// A faint far spot (f / range = 20) whose detected centroid is off by a fixed 0.6 px per count
+// pair (speckle): a single pair's look can read within the 1 px tolerance while the beam is
+// 1.6 px off. Model pointing checks a neighbouring pair and averages (15 of 20 here): every
+// converged run ends within 1.3 px in truth (measured: 1.24 px at worst).
+TEST(ModelPointing, AveragesTheSpeckleBiasOfAFaintFarSpot) {
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  const geom::RigExtrinsics rig = test::nominal_rig();
+  SyntheticPlant plant(clock, rig, cam, {{150.0, -40.0, 40.0, -30.0, 30.0}}, 3);
+  plant.noise_px = 0.05;
+  plant.pair_bias_px = 0.6;
+  geom::RigCalibration calib;
+  calib.extrinsics = rig;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(40, 600), uy(40, 440);
+  int converged = 0, checked = 0;
+  double worst = 0;
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector2d dest(ux(rng), uy(rng));
+    PointingRequest req;
+    req.camera = cam;
+    req.destination_px = dest;
+    req.range_guess_m = 150.0;
+    req.near_m = 5;
+    req.far_m = 200;
+    const auto out = point_model(plant, calib, *clock, req);
+    if (!out.converged) continue;
+    ++converged;
+    checked += out.note.find("speckle-averaged") != std::string::npos;
+    const auto truth = plant.true_spot_px(plant.ptu());
+    ASSERT_TRUE(truth.has_value());
+    worst = std::max(worst, (*truth - dest).norm());
+  }
+  std::cout << "converged " << converged << " of 20, speckle-averaged " << checked
+            << ", worst truth error " << worst << " px\n";
+  EXPECT_GE(converged, 19);
+  EXPECT_GE(checked, 1);
+  EXPECT_LE(worst, 1.3);
+}
+
 }  // namespace
 }  // namespace ldv::control
