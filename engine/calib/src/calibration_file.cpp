@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 
@@ -181,7 +182,24 @@ Status save_calibration(const std::string& path, const geom::RigCalibration& c,
 }
 
 namespace {
+// OpenCV 4.6's YAML reader loops forever on some malformed "%YAML" directives (a first line of
+// "%YAML:1.0785492213e-03" hung it: fuzz_calibration_file). Calibration files begin with the
+// directive this code writes, so any other directive is refused before OpenCV sees the file.
+Status check_yaml_directive(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {StatusCode::io_error, "cannot open calibration file '" + path + "'"};
+  std::string first;
+  std::getline(in, first);
+  if (!first.empty() && first.back() == '\r') first.pop_back();
+  if (first.rfind("%YAML", 0) == 0 && first != "%YAML:1.0" && first != "%YAML 1.0")
+    return {StatusCode::invalid_argument, "calibration file '" + path + "': first line '" +
+                                              first.substr(0, 40) +
+                                              "' is not the directive '%YAML:1.0'"};
+  return {};
+}
+
 Result<geom::RigCalibration> load_unguarded(const std::string& path, CalibrationMetadata* meta) {
+  if (Status s = check_yaml_directive(path); !s.ok()) return s;
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
