@@ -59,7 +59,20 @@ std::vector<Region> to_regions(const vision::Segmentation& seg) {
 struct PersonView {
   cv::Rect box;
   CameraPose camera;
+  // The box ends at the image's border there: the person goes on beyond it (a person a few
+  // metres from the rig is cut by the bottom of the image), so their size is unknown.
+  bool cut_top = false, cut_bottom = false, cut_left = false, cut_right = false;
 };
+
+PersonView person_view(const cv::Rect& box, const CameraPose& camera) {
+  const int margin = 2;  // pixels from the border that count as touching it
+  PersonView p{box, camera};
+  p.cut_left = box.x <= margin;
+  p.cut_top = box.y <= margin;
+  p.cut_right = box.br().x >= camera.intrinsics.width_px - margin;
+  p.cut_bottom = box.br().y >= camera.intrinsics.height_px - margin;
+  return p;
+}
 
 class Mission {
  public:
@@ -127,7 +140,7 @@ class Mission {
       if (!frame) return frame.status();
       const auto tracks = detector.update(*frame);
       if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
-      if (const vision::Track* best = largest_confirmed(tracks)) return PersonView{best->box, cam};
+      if (const vision::Track* best = largest_confirmed(tracks)) return person_view(best->box, cam);
     }
     return Status(StatusCode::timeout, "no person seen");
   }
@@ -198,10 +211,14 @@ class Mission {
     };
     const cv::Point2d tl = map(before.box.x, before.box.y);
     const cv::Point2d br = map(before.box.x + before.box.width, before.box.y + before.box.height);
-    PersonView p;
-    p.camera = now_cam;
-    p.box = cv::Rect(cv::Point(int(std::floor(tl.x)), int(std::floor(tl.y))),
-                     cv::Point(int(std::ceil(br.x)), int(std::ceil(br.y))));
+    PersonView p = person_view(cv::Rect(cv::Point(int(std::floor(tl.x)), int(std::floor(tl.y))),
+                                        cv::Point(int(std::ceil(br.x)), int(std::ceil(br.y)))),
+                               now_cam);
+    // Cut in the view it was seen in: still cut, wherever the border falls in this one.
+    p.cut_top |= before.cut_top;
+    p.cut_bottom |= before.cut_bottom;
+    p.cut_left |= before.cut_left;
+    p.cut_right |= before.cut_right;
     return p;
   }
 
@@ -218,6 +235,14 @@ class Mission {
     const double m = 0.25 * w + 4;
     KeepOutZone z;
     z.rect_px = {x0 - m, p.box.y - m, x0 + w + m, p.box.y + p.box.height + m};
+    // A cut box: the zone goes on past the border the person went on past (ldv-bench safety,
+    // lab seed 16: a person 3 m from the rig, cut by the wide view's bottom, was 71 x 191 px in
+    // the zoomed view where they truly covered 152 x 436 px).
+    constexpr double kBeyond = 1e5;
+    if (p.cut_left) z.rect_px.x0_px = -kBeyond;
+    if (p.cut_top) z.rect_px.y0_px = -kBeyond;
+    if (p.cut_right) z.rect_px.x1_px = kBeyond;
+    if (p.cut_bottom) z.rect_px.y1_px = kBeyond;
     z.camera = p.camera;
     // The beam can only hit the person in front of where they stand: beyond the largest range a
     // person of this image height can be at (2.0 m tall at most, 15 % box error), a beam point
@@ -227,6 +252,9 @@ class Mission {
     const double range_per_m = p.camera.intrinsics.fy_px / std::max(4, p.box.height);
     z.far_m = 1.15 * 2.0 * range_per_m;
     z.near_m = 1.4 * range_per_m / 1.15;
+    // Cut at the top or bottom, the person is taller in the image than the box: nearer than its
+    // height says, so no near bound (the far bound only grows, which is the safe side).
+    if (p.cut_top || p.cut_bottom) z.near_m = 0.0;
     z.label = "person";
     return z;
   }
@@ -565,12 +593,12 @@ class Mission {
       // still is no longer a change against the reference but is still tracked).
       std::vector<KeepOutZone> tracked;
       for (const auto& tr : tracks)
-        if (tr.confirmed) tracked.push_back(person_zone({tr.box, view.camera}));
+        if (tr.confirmed) tracked.push_back(person_zone(person_view(tr.box, view.camera)));
       watch_.set_tracked(std::move(tracked));
       watch_.look(*frame);
       const vision::Track* person = largest_confirmed(tracks);
       if (!person) continue;
-      PersonView now_view{person->box, view.camera};
+      PersonView now_view = person_view(person->box, view.camera);
       const Eigen::Vector2d c{person->box.x + 0.5 * person->box.width,
                               person->box.y + 0.5 * person->box.height};
       const double limit = o_.reselect_person_heights * std::max(8, person->box.height);
