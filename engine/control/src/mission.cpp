@@ -6,6 +6,7 @@
 #include "ldv/control/device_guard.h"
 #include "ldv/control/focus.h"
 #include "ldv/control/interlock.h"
+#include "ldv/control/person_view.h"
 #include "ldv/geometry/triangulation.h"
 
 #if __has_include("ldv/vision/targets.h")
@@ -54,24 +55,6 @@ std::vector<Region> to_regions(const vision::Segmentation& seg) {
     out.push_back(std::move(v));
   }
   return out;
-}
-
-struct PersonView {
-  cv::Rect box;
-  CameraPose camera;
-  // The box ends at the image's border there: the person goes on beyond it (a person a few
-  // metres from the rig is cut by the bottom of the image), so their size is unknown.
-  bool cut_top = false, cut_bottom = false, cut_left = false, cut_right = false;
-};
-
-PersonView person_view(const cv::Rect& box, const CameraPose& camera) {
-  const int margin = 2;  // pixels from the border that count as touching it
-  PersonView p{box, camera};
-  p.cut_left = box.x <= margin;
-  p.cut_top = box.y <= margin;
-  p.cut_right = box.br().x >= camera.intrinsics.width_px - margin;
-  p.cut_bottom = box.br().y >= camera.intrinsics.height_px - margin;
-  return p;
 }
 
 class Mission {
@@ -195,69 +178,7 @@ class Mission {
     return moving;
   }
 
-  // The person's box in the current (zoomed, centred) view: the old box mapped through the
-  // change of camera pose and focal length (the person barely moves during a zoom), then
-  // confirmed by the detector when it has warmed up.
-  PersonView map_person(const PersonView& before) {
-    const CameraPose now_cam = camera_pose();
-    const geom::Intrinsics& a = before.camera.intrinsics;
-    const geom::Intrinsics& b = now_cam.intrinsics;
-    auto map = [&](double u, double v) {
-      const double ax =
-          std::atan((u - a.cx_px) / a.fx_px) + before.camera.pan_rad - now_cam.pan_rad;
-      const double ay =
-          std::atan((v - a.cy_px) / a.fy_px) - before.camera.tilt_rad + now_cam.tilt_rad;
-      return cv::Point2d(b.cx_px + b.fx_px * std::tan(ax), b.cy_px + b.fy_px * std::tan(ay));
-    };
-    const cv::Point2d tl = map(before.box.x, before.box.y);
-    const cv::Point2d br = map(before.box.x + before.box.width, before.box.y + before.box.height);
-    PersonView p = person_view(cv::Rect(cv::Point(int(std::floor(tl.x)), int(std::floor(tl.y))),
-                                        cv::Point(int(std::ceil(br.x)), int(std::ceil(br.y)))),
-                               now_cam);
-    // Cut in the view it was seen in: still cut, wherever the border falls in this one.
-    p.cut_top |= before.cut_top;
-    p.cut_bottom |= before.cut_bottom;
-    p.cut_left |= before.cut_left;
-    p.cut_right |= before.cut_right;
-    return p;
-  }
-
   void guard_person(const PersonView& p) { interlock_.set_persons({person_zone(p)}); }
-
-  static KeepOutZone person_zone(const PersonView& p) {
-    // Keep-out box with a margin of a quarter of the person's width: the beam never crosses it.
-    // The width is at least 0.35 of the height (shoulders and swinging arms): a box mapped from
-    // the wide view through the zoom keeps the few pixels of width the wide view resolved (a
-    // person 9 px wide there became 26 px for 191 px of height, and the resting beam that the
-    // interlock passed as clear hit their side; ldv-bench safety, seed 1).
-    const double w = std::max<double>(p.box.width, 0.35 * p.box.height);
-    const double x0 = p.box.x + 0.5 * p.box.width - 0.5 * w;
-    const double m = 0.25 * w + 4;
-    KeepOutZone z;
-    z.rect_px = {x0 - m, p.box.y - m, x0 + w + m, p.box.y + p.box.height + m};
-    // A cut box: the zone goes on past the border the person went on past (ldv-bench safety,
-    // lab seed 16: a person 3 m from the rig, cut by the wide view's bottom, was 71 x 191 px in
-    // the zoomed view where they truly covered 152 x 436 px).
-    constexpr double kBeyond = 1e5;
-    if (p.cut_left) z.rect_px.x0_px = -kBeyond;
-    if (p.cut_top) z.rect_px.y0_px = -kBeyond;
-    if (p.cut_right) z.rect_px.x1_px = kBeyond;
-    if (p.cut_bottom) z.rect_px.y1_px = kBeyond;
-    z.camera = p.camera;
-    // The beam can only hit the person in front of where they stand: beyond the largest range a
-    // person of this image height can be at (2.0 m tall at most, 15 % box error), a beam point
-    // is behind them. Without this bound the beam's far end, which images near the person in a
-    // corridor, would forbid every surface behind them.
-    // Likewise nothing nearer than the smallest range (1.4 m tall, same box error) can touch them.
-    const double range_per_m = p.camera.intrinsics.fy_px / std::max(4, p.box.height);
-    z.far_m = 1.15 * 2.0 * range_per_m;
-    z.near_m = 1.4 * range_per_m / 1.15;
-    // Cut at the top or bottom, the person is taller in the image than the box: nearer than its
-    // height says, so no near bound (the far bound only grows, which is the safe side).
-    if (p.cut_top || p.cut_bottom) z.near_m = 0.0;
-    z.label = "person";
-    return z;
-  }
 
   // The laser comes on only where the beam is clear of every zone; otherwise it stays off and the
   // first (blanked) PTU move of the pointing and its spot search bring it on at a safe pose.
@@ -536,7 +457,7 @@ class Mission {
       if (h_.on_regions) h_.on_regions({});
       if (h_.on_tracks) h_.on_tracks({});
       if (Status s = zoom_on(*person); !s.ok()) return s;
-      PersonView view = map_person(*person);
+      PersonView view = map_person(*person, camera_pose());
       step("zoom", t);
       log("info", "camera at pan " + std::to_string(view.camera.pan_rad * 180 / M_PI) +
                       " deg, tilt " + std::to_string(view.camera.tilt_rad * 180 / M_PI) +
@@ -554,6 +475,7 @@ class Mission {
         if (Status s = d_.camera->set_zoom(0); !s.ok()) return s;
         person = detect_person(o_.detect_timeout_s);
         if (!person) return person.status();
+        person = no_smaller_than(*person, view);
         continue;
       }
       rep_.selections.push_back(*sel);
@@ -561,7 +483,10 @@ class Mission {
       if (!moved) return moved.status();
       if (!*moved) break;  // mission (or listening) time is up
       person = **moved;
-      log("info", "the person moved away from the surface: re-selecting");
+      log("info", "the person moved away from the surface: re-selecting (now at (" +
+                      std::to_string(person->box.x) + ", " + std::to_string(person->box.y) + ") " +
+                      std::to_string(person->box.width) + "x" + std::to_string(person->box.height) +
+                      " px)");
     }
     return {};
   }
@@ -591,20 +516,25 @@ class Mission {
       if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
       // Every confirmed track is a zone besides what the watch sees move (a person who stopped
       // still is no longer a change against the reference but is still tracked).
+      const vision::Track* person = largest_confirmed(tracks);
+      const PersonView now_view =
+          person ? no_smaller_than(person_view(person->box, view.camera), view) : view;
       std::vector<KeepOutZone> tracked;
       for (const auto& tr : tracks)
-        if (tr.confirmed) tracked.push_back(person_zone(person_view(tr.box, view.camera)));
+        if (tr.confirmed)
+          tracked.push_back(
+              person_zone(&tr == person ? now_view : person_view(tr.box, view.camera)));
       watch_.set_tracked(std::move(tracked));
       watch_.look(*frame);
-      const vision::Track* person = largest_confirmed(tracks);
       if (!person) continue;
-      PersonView now_view = person_view(person->box, view.camera);
-      const Eigen::Vector2d c{person->box.x + 0.5 * person->box.width,
-                              person->box.y + 0.5 * person->box.height};
-      const double limit = o_.reselect_person_heights * std::max(8, person->box.height);
-      const bool near_edge = person->box.x < 4 || person->box.y < 4 ||
-                             person->box.br().x > view.camera.intrinsics.width_px - 4 ||
-                             person->box.br().y > view.camera.intrinsics.height_px - 4;
+      // Where the track is, and whether it leaves the view, from the track; how far counts as
+      // far from the person's height (a fragment's is smaller).
+      const cv::Rect& box = person->box;
+      const Eigen::Vector2d c{box.x + 0.5 * box.width, box.y + 0.5 * box.height};
+      const double limit = o_.reselect_person_heights * std::max(8, now_view.box.height);
+      const bool near_edge = box.x < 4 || box.y < 4 ||
+                             box.br().x > view.camera.intrinsics.width_px - 4 ||
+                             box.br().y > view.camera.intrinsics.height_px - 4;
       if ((c - surface_px).norm() > limit || near_edge) {
         step("listen", t);
         return std::optional<PersonView>(now_view);
