@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "ldv/control/mission.h"
+#include "ldv/control/person_view.h"
 #include "ldv/sim/scene.h"
 #include "ldv/sim/sim_camera.h"
 #include "ldv/sim/sim_devices.h"
@@ -148,14 +149,9 @@ TEST(MissionSim, InterlockRefusesToPutTheBeamOnAPersonBox) {
       if (ids.at<int>(y, x) >= sim::kPersonIdBase)
         x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
   ASSERT_GT(x1, x0) << "the person is not in the wide view";
-  KeepOutZone z;
-  z.rect_px = {double(x0), double(y0), double(x1), double(y1)};
-  z.camera.intrinsics = calib.intrinsics.at(0);
-  const double per_m = z.camera.intrinsics.fy_px / (y1 - y0);
-  z.far_m = 1.15 * 2.0 * per_m;
-  z.near_m = 1.4 * per_m / 1.15;
-  z.label = "person";
-  lock.set_persons({z});
+  CameraPose cam;
+  cam.intrinsics = calib.intrinsics.at(0);
+  lock.set_persons({person_zone(person_view(cv::Rect(cv::Point(x0, y0), cv::Point(x1, y1)), cam))});
   // Aim the beam at the person's chest (truth geometry): refused. Beside them on the end wall
   // and well clear of the box: allowed.
   const auto people = truth.people(0);
@@ -172,6 +168,27 @@ TEST(MissionSim, InterlockRefusesToPutTheBeamOnAPersonBox) {
       geom::point_beam_at(calib.extrinsics, world->world_from_ldv().inverse() * wall);
   ASSERT_TRUE(at_wall.has_value());
   EXPECT_TRUE(lock.check_pose(at_wall->ptu).ok()) << lock.check_pose(at_wall->ptu).to_string();
+}
+
+// A candidate whose spot cannot be found gives up its pointing once its budget is spent, instead
+// of holding the mission; with no budget at all, nothing is measured and nothing listened to.
+TEST(MissionSim, PointingPastItsBudgetGivesTheCandidateUp) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  MissionOptions o;
+  o.duration_s = 6;
+  o.candidate_pointing_budget_s = 0;
+  const MissionReport r = run_mission(d, calib, o, {});
+  ASSERT_FALSE(r.selections.empty());
+  const MissionSelection& s = r.selections.front();
+  EXPECT_LT(s.chosen, 0);
+  ASSERT_FALSE(s.candidates.empty());
+  for (const MissionCandidate& c : s.candidates) {
+    EXPECT_FALSE(c.pointed) << c.label;
+    EXPECT_NE(c.note.find("budget"), std::string::npos) << c.label << ": " << c.note;
+  }
 }
 
 }  // namespace

@@ -34,6 +34,33 @@ const vision::Track* largest_confirmed(const std::vector<vision::Track>& tracks)
   return best;
 }
 
+// A candidate whose spot the camera cannot find (a dark surface, a beam landing out of view) would
+// hold the mission for as long as the pointing keeps looking: up to five searches of 2.4 s
+// (ldv-bench safety, seed 19: 11 s on one candidate). Past the candidate's pointing budget every
+// spot search fails at once as cancelled, and the pointing gives the candidate up.
+class BudgetedPlant final : public PointingPlant {
+ public:
+  BudgetedPlant(PointingPlant& inner, const Clock& clock, double until_s)
+      : inner_(inner), clock_(clock), until_s_(until_s) {}
+  Status move_ptu(geom::PanTilt target, std::stop_token stop) override {
+    return inner_.move_ptu(target, stop);
+  }
+  Result<geom::PanTilt> ptu_position() override { return inner_.ptu_position(); }
+  geom::PanTilt ptu_resolution() const override { return inner_.ptu_resolution(); }
+  Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
+                                    std::stop_token stop) override {
+    if (clock_.now_s() >= until_s_)
+      return Status(StatusCode::cancelled, "the candidate's pointing time budget is spent");
+    return inner_.find_spot(search, stop);
+  }
+  void expect_spot_at_range(double range_m) override { inner_.expect_spot_at_range(range_m); }
+
+ private:
+  PointingPlant& inner_;
+  const Clock& clock_;
+  double until_s_;
+};
+
 std::vector<Track> to_tracks(const std::vector<vision::Track>& tracks) {
   std::vector<Track> out;
   for (const auto& t : tracks)
@@ -215,7 +242,8 @@ class Mission {
     req.range_guess_m = last_range_;
     req.near_m = o_.near_m;
     req.far_m = o_.far_m;
-    WatchedPlant plant(plant_, watch_);
+    WatchedPlant watched(plant_, watch_);
+    BudgetedPlant plant(watched, *d_.clock, now() + o_.candidate_pointing_budget_s);
     PointingOutcome out = o_.pointing == PointingMethod::model
                               ? point_model(plant, calib_, *d_.clock, req, {}, stop_)
                               : point_paper(plant, calib_, *d_.clock, req, {}, stop_);
@@ -345,8 +373,8 @@ class Mission {
   }
 
   // Steps 2-6 for the person in `person` (camera still at person.camera).
-  Result<MissionSelection> select(const PersonView& person) {
-    MissionSelection sel;
+  // Fills `sel` as far as it gets: a failed selection keeps what it measured.
+  Status select(const PersonView& person, MissionSelection& sel) {
     sel.started_s = now();
     sel.person_centre_px = {person.box.x + 0.5 * person.box.width,
                             person.box.y + 0.5 * person.box.height};
@@ -396,33 +424,55 @@ class Mission {
                       std::to_string(c.mean_level) + ", " + c.note);
       if (h_.on_selection) h_.on_selection(sel);
     }
-    int best = -1;
-    for (std::size_t i = 0; i < sel.candidates.size(); ++i) {
-      const auto& c = sel.candidates[i];
-      if (c.focus_step && (best < 0 || c.mean_level > sel.candidates[best].mean_level))
-        best = int(i);
-    }
-    if (best < 0) return Status(StatusCode::device_error, "no candidate could be measured");
-    sel.chosen = best;
-    const MissionCandidate& c = sel.candidates[best];
+    // The measured candidates, best first.
+    std::vector<std::size_t> measured;
+    for (std::size_t i = 0; i < sel.candidates.size(); ++i)
+      if (sel.candidates[i].focus_step) measured.push_back(i);
+    if (measured.empty()) return Status(StatusCode::device_error, "no candidate could be measured");
+    std::stable_sort(measured.begin(), measured.end(), [&](std::size_t a, std::size_t b) {
+      return sel.candidates[a].mean_level > sel.candidates[b].mean_level;
+    });
     // Back to the best surface: its PTU angles and focus step are known, no search needed. The
     // last one tested is still there (its level reads end on its spot, at its focus step).
-    phase("returning to " + c.label);
-    t = now();
-    watch_.tick();
-    if (std::size_t(best) != order.back()) {
+    const auto go_to = [&](std::size_t i) -> Status {
+      if (i == order.back()) return {};
+      const MissionCandidate& c = sel.candidates[i];
       Status focused;
       if (Status s = plant_.move_ptu(c.ptu, stop_,
                                      [&] { focused = d_.ldv->set_focus_step(*c.focus_step); });
           !s.ok())
         return s;
       watch_.set_beam(c.ptu);
-      if (!focused.ok()) return focused;
+      return focused;
+    };
+    phase("returning to " + sel.candidates[measured.front()].label);
+    t = now();
+    watch_.tick();
+    // Somebody in the way (the move refused) has usually walked on within a second: the return
+    // is tried again at each look of the watch for return_wait_s, then the next best surfaces
+    // are (ldv-bench safety, seed 19: a crosser in the return path cost three selections all
+    // their measurements).
+    Status back = go_to(measured.front());
+    const double wait_until = now() + o_.return_wait_s;
+    while (back.code() == StatusCode::out_of_range && now() + o_.watch.period_s <= wait_until) {
+      d_.clock->sleep_for(o_.watch.period_s, stop_);
+      if (stop_.stop_requested()) return Status(StatusCode::cancelled, "mission cancelled");
+      watch_.tick();
+      back = go_to(measured.front());
     }
+    sel.chosen = int(measured.front());
+    for (std::size_t k = 1; back.code() == StatusCode::out_of_range && k < measured.size(); ++k) {
+      log("info", "the way back to " + sel.candidates[std::size_t(sel.chosen)].label +
+                      " is blocked (" + back.to_string() + "); trying " +
+                      sel.candidates[measured[k]].label);
+      back = go_to(measured[k]);
+      sel.chosen = int(measured[k]);
+    }
+    if (!back.ok()) return back;
     step("return", t);
     sel.listening_s = now();
     if (h_.on_selection) h_.on_selection(sel);
-    return sel;
+    return {};
   }
 
   Status body() {
@@ -464,12 +514,12 @@ class Mission {
                       " deg, zoom " + std::to_string(zoom_) + "; person box (" +
                       std::to_string(view.box.x) + ", " + std::to_string(view.box.y) + ") " +
                       std::to_string(view.box.width) + "x" + std::to_string(view.box.height));
-      auto sel = select(view);
-      if (!sel) {
-        if (sel.status().code() == StatusCode::cancelled) return sel.status();
-        log("warn", "selection failed: " + sel.status().to_string());
-        rep_.selections.push_back({});
-        rep_.selections.back().started_s = t;
+      MissionSelection sel;
+      if (Status s = select(view, sel); !s.ok()) {
+        if (s.code() == StatusCode::cancelled) return s;
+        log("warn", "selection failed: " + s.to_string());
+        sel.chosen = -1;
+        rep_.selections.push_back(sel);
         // Look again from the wide view.
         if (h_.on_regions) h_.on_regions({});
         if (Status s = d_.camera->set_zoom(0); !s.ok()) return s;
@@ -478,8 +528,8 @@ class Mission {
         person = no_smaller_than(*person, view);
         continue;
       }
-      rep_.selections.push_back(*sel);
-      auto moved = listen(*sel, view);
+      rep_.selections.push_back(sel);
+      auto moved = listen(sel, view);
       if (!moved) return moved.status();
       if (!*moved) break;  // mission (or listening) time is up
       person = **moved;

@@ -40,6 +40,13 @@ struct MissionOptions {
   double person_view_heights = 2.5;  // the zoomed view is this many person heights tall
   double reselect_person_heights = 1.5;  // re-select when the person is this far from the surface
   double pointing_accept_px = 3.0;       // a non-converged pointing this close still gets measured
+  // Device time a candidate's pointing may spend before its spot searches are given up (a spot
+  // the camera cannot see would otherwise be looked for five times, 2.4 s each). The corridor's
+  // candidates point in 0.5-0.8 s (ldv-bench mission).
+  double candidate_pointing_budget_s = 3.0;
+  // How long the return to the chosen surface waits for somebody in the way to walk on before
+  // the next best surface is taken instead.
+  double return_wait_s = 1.5;
   double near_m = 2.0, far_m = 200.0;
   double ptu_speed_rad_s = 1.0;  // the PTU's top speed is 60 deg/s
   double listen_block_s = 0.1;   // velocity read size while listening
