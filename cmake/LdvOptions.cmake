@@ -5,16 +5,24 @@ target_compile_options(ldv_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -
 if(LDV_WERROR)
   target_compile_options(ldv_options INTERFACE -Werror)
 endif()
+# Under ASan, Eigen stops trusting malloc's 16-byte alignment and allocates by hand (pointer
+# offset kept before the block), while Ceres, built without ASan, uses plain malloc: a matrix
+# allocated on one side and freed on the other is a heap-buffer-overflow or a bad free (the
+# extrinsics gradient checks and the wizard's covariance under scripts/test-sanitizers asan).
+# ASan's malloc is 16-byte aligned on 64-bit Linux like glibc's, so both sides may agree on that.
+set(LDV_EIGEN_UNDER_ASAN EIGEN_MALLOC_ALREADY_ALIGNED=1)
 if(LDV_ASAN)
   target_compile_options(ldv_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                -fno-sanitize-recover=undefined)
   target_link_options(ldv_options INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(ldv_options INTERFACE ${LDV_EIGEN_UNDER_ASAN})
 endif()
 if(LDV_FUZZ)
   # Coverage for libFuzzer in every project library; the fuzz executables add -fsanitize=fuzzer.
   target_compile_options(ldv_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
                                                -fno-omit-frame-pointer)
   target_link_options(ldv_options INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(ldv_options INTERFACE ${LDV_EIGEN_UNDER_ASAN})
 endif()
 if(LDV_TSAN)
   target_compile_options(ldv_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)

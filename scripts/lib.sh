@@ -44,5 +44,8 @@ ldv_configure_and_build() {
   [ "${CI:-}" = "true" ] && werror=ON
   cmake -S "$LDV_ROOT" -B "$LDV_BUILD_DIR" "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DLDV_WERROR="$werror" "${extra[@]}" >/dev/null
-  cmake --build "$LDV_BUILD_DIR" -j "$LDV_JOBS"
+  # LDV_BUILD_TARGETS (space-separated): build only these (a sanitizer run of a few suites).
+  local targets=()
+  [ -n "${LDV_BUILD_TARGETS:-}" ] && targets=(--target $LDV_BUILD_TARGETS)
+  cmake --build "$LDV_BUILD_DIR" -j "$LDV_JOBS" "${targets[@]}"
 }

@@ -70,8 +70,11 @@ Result<std::unique_ptr<FrameSource>> open_video(const std::string& uri,
   if (uri.empty()) return Status(StatusCode::invalid_argument, "video: empty source");
   cv::VideoCapture cap;
   bool opened = false;
+  // A number is a V4L2 device (/dev/videoN). Not OpenCV's any-backend open: for an index it also
+  // runs libgphoto2's USB camera autodetection (DSLRs, never a PTZ feed), which takes seconds
+  // when nothing answers and leaks what it allocates (LeakSanitizer, scripts/test-sanitizers).
   if (all_digits(uri))
-    opened = cap.open(std::stoi(uri), cv::CAP_V4L2) || cap.open(std::stoi(uri));
+    opened = cap.open(std::stoi(uri), cv::CAP_V4L2);
   else
     opened = cap.open(uri);
   if (!opened || !cap.isOpened())
