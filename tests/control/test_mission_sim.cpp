@@ -185,10 +185,16 @@ TEST(MissionSim, PointingPastItsBudgetGivesTheCandidateUp) {
   const MissionSelection& s = r.selections.front();
   EXPECT_LT(s.chosen, 0);
   ASSERT_FALSE(s.candidates.empty());
+  // Every candidate the interlock lets the beam go to gives up for its budget.
+  int budget_spent = 0;
   for (const MissionCandidate& c : s.candidates) {
     EXPECT_FALSE(c.pointed) << c.label;
-    EXPECT_NE(c.note.find("budget"), std::string::npos) << c.label << ": " << c.note;
+    const bool refused = c.note.find("interlock") != std::string::npos;
+    const bool budget = c.note.find("budget") != std::string::npos;
+    EXPECT_TRUE(refused || budget) << c.label << ": " << c.note;
+    budget_spent += budget;
   }
+  EXPECT_GT(budget_spent, 0);
 }
 
 }  // namespace

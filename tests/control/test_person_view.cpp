@@ -60,5 +60,23 @@ TEST(PersonView, ACutBoxKeepsOutEverythingPastItsBorderAndHasNoNearBound) {
   EXPECT_GE(thin.rect_px.x1_px - thin.rect_px.x0_px, 0.35 * 240);
 }
 
+TEST(PersonView, BelowAPersonTheirLegsAndTheFloorAreKeptOutAtAnyNearerRange) {
+  std::vector<KeepOutZone> zones;
+  add_person_zones(person_view({300, 100, 60, 240}, camera(800)), zones);
+  ASSERT_EQ(zones.size(), 2u);
+  const KeepOutZone& body = zones[0];
+  const KeepOutZone& below = zones[1];
+  EXPECT_DOUBLE_EQ(below.rect_px.y0_px, body.rect_px.y1_px);
+  EXPECT_GT(below.rect_px.y1_px, 1e4);
+  EXPECT_DOUBLE_EQ(below.rect_px.x0_px, body.rect_px.x0_px);
+  EXPECT_DOUBLE_EQ(below.rect_px.x1_px, body.rect_px.x1_px);
+  EXPECT_EQ(below.near_m, 0.0);
+  EXPECT_DOUBLE_EQ(below.far_m, body.far_m);
+  // Cut by the bottom: one zone, open downwards already.
+  zones.clear();
+  add_person_zones(person_view({300, 240, 60, 240}, camera(800)), zones);
+  EXPECT_EQ(zones.size(), 1u);
+}
+
 }  // namespace
 }  // namespace ldv::control

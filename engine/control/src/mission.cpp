@@ -61,6 +61,35 @@ class BudgetedPlant final : public PointingPlant {
   double until_s_;
 };
 
+// While listening, the followed person is the confirmed track that overlaps where they were most
+// (else the nearest to it), not the largest: a crosser walking past near the rig is larger
+// (ldv-bench safety, seed 23: the mission re-selected around a crosser 4 m from the rig, taken
+// for the followed person walking away).
+const vision::Track* followed_track(const std::vector<vision::Track>& tracks,
+                                    const cv::Rect& last) {
+  const vision::Track* best = nullptr;
+  double best_iou = 0, best_d = 0;
+  const cv::Point2d c0(last.x + 0.5 * last.width, last.y + 0.5 * last.height);
+  for (const auto& t : tracks) {
+    if (!t.confirmed) continue;
+    const double iou = vision::box_iou(t.box, last);
+    const double d =
+        cv::norm(cv::Point2d(t.box.x + 0.5 * t.box.width, t.box.y + 0.5 * t.box.height) - c0);
+    if (!best || iou > best_iou || (iou == best_iou && d < best_d))
+      best = &t, best_iou = iou, best_d = d;
+  }
+  return best;
+}
+
+// The other people confirmed beside `followed` (crossers), in the view `camera`.
+std::vector<PersonView> others_than(const std::vector<vision::Track>& tracks,
+                                    const vision::Track* followed, const CameraPose& camera) {
+  std::vector<PersonView> out;
+  for (const auto& t : tracks)
+    if (t.confirmed && &t != followed) out.push_back(person_view(t.box, camera));
+  return out;
+}
+
 std::vector<Track> to_tracks(const std::vector<vision::Track>& tracks) {
   std::vector<Track> out;
   for (const auto& t : tracks)
@@ -150,7 +179,10 @@ class Mission {
       if (!frame) return frame.status();
       const auto tracks = detector.update(*frame);
       if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
-      if (const vision::Track* best = largest_confirmed(tracks)) return person_view(best->box, cam);
+      if (const vision::Track* best = largest_confirmed(tracks)) {
+        others_ = others_than(tracks, best, cam);
+        return person_view(best->box, cam);
+      }
     }
     return Status(StatusCode::timeout, "no person seen");
   }
@@ -205,7 +237,16 @@ class Mission {
     return moving;
   }
 
-  void guard_person(const PersonView& p) { interlock_.set_persons({person_zone(p)}); }
+  // The zones of the followed person and of the others seen with them (mapped into `p`'s view):
+  // the interlock's person zones, and the watch's fixed ones, until the next selection. A crosser
+  // standing in the beam when the laser-off reference frame is taken is no change against it
+  // (ldv-bench safety, seed 23: the resting beam came on across a crosser 4 m from the rig).
+  std::vector<KeepOutZone> people_zones(const PersonView& p) const {
+    std::vector<KeepOutZone> zones;
+    add_person_zones(p, zones);
+    for (const PersonView& o : others_) add_person_zones(map_person(o, p.camera), zones);
+    return zones;
+  }
 
   // The laser comes on only where the beam is clear of every zone; otherwise it stays off and the
   // first (blanked) PTU move of the pointing and its spot search bring it on at a safe pose.
@@ -379,12 +420,13 @@ class Mission {
     sel.person_centre_px = {person.box.x + 0.5 * person.box.width,
                             person.box.y + 0.5 * person.box.height};
     sel.person_height_px = person.box.height;
-    guard_person(person);
+    const std::vector<KeepOutZone> people = people_zones(person);
+    interlock_.set_persons(people);
     phase("segmenting");
     double t = now();
     (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
     auto frame = grab();
-    if (frame) watch_.start(*frame, person.camera, {person_zone(person)});
+    if (frame) watch_.start(*frame, person.camera, people);
     laser_on_if_clear();
     if (!frame) return frame.status();
     const vision::Segmentation seg = vision::segment_fast(*frame);
@@ -547,6 +589,7 @@ class Mission {
     phase("listening");
     const double t = now();
     vision::TargetDetector detector;
+    cv::Rect followed = view.box;
     const Eigen::Vector2d surface_px = sel.candidates[sel.chosen].aim_px;
     const auto block_frames =
         d_.velocity ? std::size_t(std::lround(o_.listen_block_s * d_.velocity->sample_rate_hz()))
@@ -566,14 +609,17 @@ class Mission {
       if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
       // Every confirmed track is a zone besides what the watch sees move (a person who stopped
       // still is no longer a change against the reference but is still tracked).
-      const vision::Track* person = largest_confirmed(tracks);
+      const vision::Track* person = followed_track(tracks, followed);
       const PersonView now_view =
           person ? no_smaller_than(person_view(person->box, view.camera), view) : view;
+      if (person) {
+        followed = person->box;
+        others_ = others_than(tracks, person, view.camera);
+      }
       std::vector<KeepOutZone> tracked;
       for (const auto& tr : tracks)
         if (tr.confirmed)
-          tracked.push_back(
-              person_zone(&tr == person ? now_view : person_view(tr.box, view.camera)));
+          add_person_zones(&tr == person ? now_view : person_view(tr.box, view.camera), tracked);
       watch_.set_tracked(std::move(tracked));
       watch_.look(*frame);
       if (!person) continue;
@@ -605,6 +651,7 @@ class Mission {
   FocusMemory memory_;
   std::unique_ptr<Focuser> focuser_;
   std::optional<double> last_range_;
+  std::vector<PersonView> others_;  // the other people last seen, in the view they were seen in
   int zoom_ = 0;
   MissionReport rep_;
 };

@@ -95,4 +95,15 @@ KeepOutZone person_zone(const PersonView& p) {
   return z;
 }
 
+void add_person_zones(const PersonView& p, std::vector<KeepOutZone>& zones) {
+  zones.push_back(person_zone(p));
+  if (p.cut_bottom) return;  // its zone goes on past the bottom already, with no near bound
+  KeepOutZone below = zones.back();
+  below.rect_px.y0_px = below.rect_px.y1_px;
+  below.rect_px.y1_px = 1e5;
+  below.near_m = 0.0;
+  below.label = "person (below)";
+  zones.push_back(below);
+}
+
 }  // namespace ldv::control

@@ -2,6 +2,7 @@
 // The followed person's box across camera views (the mission's zoom, listen and re-selection)
 // and the keep-out zone the interlock keeps the beam out of.
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "ldv/control/interlock.h"
 #include "ldv/control/pointing.h"
@@ -38,5 +39,13 @@ PersonView no_smaller_than(const PersonView& now, const PersonView& known);
 // The keep-out zone of a person's box: widened, with margins, open past the borders that cut it,
 // and bounded in range by what a person of that image height can be at.
 KeepOutZone person_zone(const PersonView& p);
+
+// Appends person_zone(p) and, below it to the image's bottom, the zone of their legs and of the
+// floor in front of them, from the camera out to the same far bound: a detector's box of a
+// person near the rig is often a fragment of them (a torso), and its near bound, from a height
+// that is too small, lies behind their legs (ldv-bench safety, lab seed 34: the resting beam hit
+// the legs, 5 px below the zone of a 123 x 192 px box of a person truly 161 x 449 px). People
+// stand on the floor, so nothing of them lies below the bottom of the view's image of them.
+void add_person_zones(const PersonView& p, std::vector<KeepOutZone>& zones);
 
 }  // namespace ldv::control
