@@ -294,27 +294,39 @@ class Mission {
     return out;
   }
 
-  // Several level reads with the spot moved by one PTU count between them, so a speckle fade at
-  // one spot does not decide the surface (NOTES 5: the speckle changes over about a spot size).
-  // The PTU stays on the last spot read (`at` is updated): as good a place to listen as the first.
+  // Several level reads at different spots, so a speckle fade at one spot does not decide the
+  // surface (NOTES 5: the speckle changes over about a spot size, and one PTU count moves the
+  // beam by more than that). One read where the pointing left the spot, the others while the
+  // PTU sweeps it level_sweep_counts counts sideways: each read samples the spot where the beam
+  // is then. Stepping a count at a time and reading at rest cost a position query, a move and
+  // its settling per read (0.12 s); the sweep costs one move for all of them. The PTU stays at
+  // the sweep's end (`at` is updated): as good a place to listen as the first.
   std::vector<int> read_levels(geom::PanTilt& at) {
     std::vector<int> reads;
-    const geom::PanTilt res = plant_.ptu_resolution();
-    const geom::PanTilt offsets[] = {
-        {0, 0}, {res.pan_rad, 0}, {0, res.tilt_rad}, {-res.pan_rad, 0}};
-    const geom::PanTilt centre = at;
-    for (int i = 0; i < o_.level_reads; ++i) {
-      const geom::PanTilt off = offsets[i % 4];
-      const geom::PanTilt here{centre.pan_rad + off.pan_rad, centre.tilt_rad + off.tilt_rad};
-      watch_.tick();
-      if (i > 0) {
-        if (!plant_.move_ptu(here, stop_).ok()) continue;
-        at = here;
-        watch_.set_beam(here);
-      }
-      if (watch_.beam_blocked()) continue;  // the laser is off: a read would say nothing
+    const auto read = [&] {
+      if (watch_.beam_blocked()) return;  // the laser is off: a read would say nothing
       if (auto l = d_.ldv->signal_level(); l) reads.push_back(*l);
+    };
+    watch_.tick();
+    read();
+    if (o_.level_reads <= 1) return reads;
+    const geom::PanTilt res = plant_.ptu_resolution();
+    const geom::PanTilt end{at.pan_rad + o_.level_sweep_counts * res.pan_rad, at.tilt_rad};
+    bool swept = false;
+    if (plant_
+            .move_ptu(end, stop_,
+                      [&] {
+                        swept = true;
+                        for (int i = 1; i < o_.level_reads; ++i) read();
+                      })
+            .ok()) {
+      at = end;
+      watch_.set_beam(end);
     }
+    // Refused or failed before it started: the other reads where the spot is (the read noise
+    // still averages).
+    if (!swept)
+      for (int i = 1; i < o_.level_reads; ++i) read();
     return reads;
   }
 

@@ -33,11 +33,12 @@ namespace ldv::control {
 struct MissionOptions {
   FocusStrategy focus = FocusStrategy::fast;
   PointingMethod pointing = PointingMethod::model;
-  double duration_s = 30.0;          // device time from the start, listening included
-  double detect_timeout_s = 20.0;    // give up when no person shows in this long
-  int max_candidates = 4;            // surfaces tested per selection
-  int level_reads = 3;               // reads per candidate, the spot moved one PTU count between
-  double person_view_heights = 2.5;  // the zoomed view is this many person heights tall
+  double duration_s = 30.0;              // device time from the start, listening included
+  double detect_timeout_s = 20.0;        // give up when no person shows in this long
+  int max_candidates = 4;                // surfaces tested per selection
+  int level_reads = 3;                   // reads per candidate, at different spots of it
+  int level_sweep_counts = 2;            // PTU counts the spot sweeps sideways during those reads
+  double person_view_heights = 2.5;      // the zoomed view is this many person heights tall
   double reselect_person_heights = 1.5;  // re-select when the person is this far from the surface
   double pointing_accept_px = 3.0;       // a non-converged pointing this close still gets measured
   // Device time a candidate's pointing may spend before its spot searches are given up (a spot
