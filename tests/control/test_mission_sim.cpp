@@ -179,7 +179,7 @@ TEST(MissionSim, PointingPastItsBudgetGivesTheCandidateUp) {
   const auto calib = sim::dev_calibration_from_scene(*world);
   MissionOptions o;
   o.duration_s = 6;
-  o.candidate_pointing_budget_s = 0;
+  o.candidate_search_budget_s = 0;
   const MissionReport r = run_mission(d, calib, o, {});
   ASSERT_FALSE(r.selections.empty());
   const MissionSelection& s = r.selections.front();

@@ -36,12 +36,14 @@ const vision::Track* largest_confirmed(const std::vector<vision::Track>& tracks)
 
 // A candidate whose spot the camera cannot find (a dark surface, a beam landing out of view) would
 // hold the mission for as long as the pointing keeps looking: up to five searches of 2.4 s
-// (ldv-bench safety, seed 19: 11 s on one candidate). Past the candidate's pointing budget every
-// spot search fails at once as cancelled, and the pointing gives the candidate up.
+// (ldv-bench safety, seed 19: 11 s on one candidate). Once the searches that found nothing have
+// taken the candidate's budget, every further one fails at once as cancelled and the pointing
+// gives the candidate up. Searches that find the spot do not count: the paper's incremental
+// pointing needs ten of them and more (a budget on all its time failed every candidate of it).
 class BudgetedPlant final : public PointingPlant {
  public:
-  BudgetedPlant(PointingPlant& inner, const Clock& clock, double until_s)
-      : inner_(inner), clock_(clock), until_s_(until_s) {}
+  BudgetedPlant(PointingPlant& inner, const Clock& clock, double budget_s)
+      : inner_(inner), clock_(clock), budget_s_(budget_s) {}
   Status move_ptu(geom::PanTilt target, std::stop_token stop) override {
     return inner_.move_ptu(target, stop);
   }
@@ -49,16 +51,20 @@ class BudgetedPlant final : public PointingPlant {
   geom::PanTilt ptu_resolution() const override { return inner_.ptu_resolution(); }
   Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
                                     std::stop_token stop) override {
-    if (clock_.now_s() >= until_s_)
-      return Status(StatusCode::cancelled, "the candidate's pointing time budget is spent");
-    return inner_.find_spot(search, stop);
+    if (fruitless_s_ >= budget_s_)
+      return Status(StatusCode::cancelled, "the candidate's spot-search budget is spent");
+    const double t0 = clock_.now_s();
+    auto spot = inner_.find_spot(search, stop);
+    if (!spot) fruitless_s_ += clock_.now_s() - t0;
+    return spot;
   }
   void expect_spot_at_range(double range_m) override { inner_.expect_spot_at_range(range_m); }
 
  private:
   PointingPlant& inner_;
   const Clock& clock_;
-  double until_s_;
+  double budget_s_;
+  double fruitless_s_ = 0;
 };
 
 // While listening, the followed person is the confirmed track that overlaps where they were most
@@ -284,7 +290,7 @@ class Mission {
     req.near_m = o_.near_m;
     req.far_m = o_.far_m;
     WatchedPlant watched(plant_, watch_);
-    BudgetedPlant plant(watched, *d_.clock, now() + o_.candidate_pointing_budget_s);
+    BudgetedPlant plant(watched, *d_.clock, o_.candidate_search_budget_s);
     PointingOutcome out = o_.pointing == PointingMethod::model
                               ? point_model(plant, calib_, *d_.clock, req, {}, stop_)
                               : point_paper(plant, calib_, *d_.clock, req, {}, stop_);

@@ -41,10 +41,10 @@ struct MissionOptions {
   double person_view_heights = 2.5;      // the zoomed view is this many person heights tall
   double reselect_person_heights = 1.5;  // re-select when the person is this far from the surface
   double pointing_accept_px = 3.0;       // a non-converged pointing this close still gets measured
-  // Device time a candidate's pointing may spend before its spot searches are given up (a spot
-  // the camera cannot see would otherwise be looked for five times, 2.4 s each). The corridor's
-  // candidates point in 0.5-0.8 s (ldv-bench mission).
-  double candidate_pointing_budget_s = 3.0;
+  // Device time a candidate's pointing may spend in spot searches that find nothing before it
+  // gives the candidate up (a spot the camera cannot see would otherwise be looked for five
+  // times, 2.4 s each; a search that finds nothing takes 0.1-2.4 s).
+  double candidate_search_budget_s = 3.0;
   // How long the return to the chosen surface waits for somebody in the way to walk on before
   // the next best surface is taken instead.
   double return_wait_s = 1.5;
