@@ -575,9 +575,9 @@ class Mission {
                       std::to_string(view.box.x) + ", " + std::to_string(view.box.y) + ") " +
                       std::to_string(view.box.width) + "x" + std::to_string(view.box.height));
       MissionSelection sel;
-      if (Status s = select(view, sel); !s.ok()) {
-        if (s.code() == StatusCode::cancelled) return s;
-        log("warn", "selection failed: " + s.to_string());
+      if (Status selected = select(view, sel); !selected.ok()) {
+        if (selected.code() == StatusCode::cancelled) return selected;
+        log("warn", "selection failed: " + selected.to_string());
         sel.chosen = -1;
         rep_.selections.push_back(sel);
         // Look again from the wide view.
