@@ -625,8 +625,6 @@ class Mission {
       if (!frame) continue;
       const auto tracks = detector.update(*frame);
       if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
-      // Every confirmed track is a zone besides what the watch sees move (a person who stopped
-      // still is no longer a change against the reference but is still tracked).
       const vision::Track* person = followed_track(tracks, followed);
       const PersonView now_view =
           person ? no_smaller_than(person_view(person->box, view.camera), view) : view;
@@ -634,6 +632,8 @@ class Mission {
         followed = person->box;
         others_ = others_than(tracks, person, view.camera);
       }
+      // Every confirmed track is a zone besides what the watch sees move (a person who stopped
+      // still is no longer a change against the reference but is still tracked).
       std::vector<KeepOutZone> tracked;
       for (const auto& tr : tracks)
         if (tr.confirmed)

@@ -6,6 +6,16 @@
 
 namespace ldv::control {
 
+namespace {
+// A box cut by a border where it was seen stays cut in any view made from it.
+void keep_cuts(PersonView& p, const PersonView& from) {
+  p.cut_top |= from.cut_top;
+  p.cut_bottom |= from.cut_bottom;
+  p.cut_left |= from.cut_left;
+  p.cut_right |= from.cut_right;
+}
+}  // namespace
+
 PersonView person_view(const cv::Rect& box, const CameraPose& camera) {
   const int margin = 2;  // pixels from the border that count as touching it
   PersonView p{box, camera};
@@ -31,10 +41,7 @@ PersonView map_person(const PersonView& before, const CameraPose& now_cam) {
                                       cv::Point(int(std::ceil(br.x)), int(std::ceil(br.y)))),
                              now_cam);
   // Cut in the view it was seen in: still cut, wherever the border falls in this one.
-  p.cut_top |= before.cut_top;
-  p.cut_bottom |= before.cut_bottom;
-  p.cut_left |= before.cut_left;
-  p.cut_right |= before.cut_right;
+  keep_cuts(p, before);
   return p;
 }
 
@@ -53,10 +60,7 @@ PersonView no_smaller_than(const PersonView& now, const PersonView& known) {
   const cv::Rect box = at_least_size_of(now.box, map_person(known, now.camera).box,
                                         cv::Size(k.width_px, k.height_px));
   PersonView p = person_view(box, now.camera);
-  p.cut_top |= now.cut_top;
-  p.cut_bottom |= now.cut_bottom;
-  p.cut_left |= now.cut_left;
-  p.cut_right |= now.cut_right;
+  keep_cuts(p, now);
   return p;
 }
 
