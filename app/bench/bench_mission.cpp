@@ -21,6 +21,7 @@ struct Options {
   std::uint64_t first_seed = 100;  // seeds first_seed .. first_seed + seeds - 1
   double duration_s = 90;
   bool baseline = true;
+  bool wide_watch = false;  // ldv::control::use_wide_watch
 };
 
 double median(std::vector<double> v) {
@@ -40,6 +41,8 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--duration", o->duration_s, "Device-time limit per mission (s)")
           ->check(CLI::PositiveNumber);
       sub.add_flag("!--no-baseline", o->baseline, "Skip the paper's sequence");
+      sub.add_flag("--wide-watch", o->wide_watch,
+                   "Watch the beam's path from 3.5 m (a wide view; see use_wide_watch)");
       return [o](const ldv::cli::Context& ctx) {
         ldv::cli::BenchReport r;
         r.bench = "mission";
@@ -48,7 +51,7 @@ LDV_REGISTER_COMMAND(
           ldv::control::FocusStrategy focus;
           ldv::control::PointingMethod pointing;
           std::vector<double> times;
-          int listened = 0, best = 0, runs = 0, refused = 0;
+          int listened = 0, best = 0, runs = 0, refused = 0, measured = 0;
         };
         std::vector<Arm> arms{
             {"ours", ldv::control::FocusStrategy::fast, ldv::control::PointingMethod::model}};
@@ -65,6 +68,7 @@ LDV_REGISTER_COMMAND(
             c.mission.pointing = arm.pointing;
             c.mission.duration_s = o->duration_s;
             c.mission.max_listen_s = 0.5;  // only the time to listening is measured here
+            if (o->wide_watch) ldv::control::use_wide_watch(c.mission);
             auto res = ldv::app::run_sim_mission(c);
             if (!res) {
               std::fprintf(stderr, "mission: %s\n", res.status().to_string().c_str());
@@ -78,6 +82,9 @@ LDV_REGISTER_COMMAND(
             }
             arm.best += res->chose_truly_best_first;
             arm.refused += res->report.refused_moves;
+            if (!res->report.selections.empty())
+              for (const auto& cand : res->report.selections.front().candidates)
+                arm.measured += cand.focus_step.has_value();
             auto j = ldv::app::to_json(*res);
             j["seed"] = c.seed;
             j["arm"] = arm.name;
@@ -99,6 +106,9 @@ LDV_REGISTER_COMMAND(
         r.metric("best_surface_rate", ours.runs ? double(ours.best) / ours.runs : 0);
         r.metric("listening_rate", ours.runs ? double(ours.listened) / ours.runs : 0);
         r.metric("refused_moves", ours.refused);
+        // The hypothesis-and-test needs candidates measured: refused or lost ones are not.
+        r.metric("measured_candidates_per_selection",
+                 ours.runs ? double(ours.measured) / ours.runs : 0);
         if (arms.size() > 1) {
           const Arm& base = arms[1];
           r.metric("baseline_median_detection_to_listening_s", median(base.times));

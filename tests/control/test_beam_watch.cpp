@@ -56,6 +56,20 @@ TEST(ChangedRegions, ZoneHasAWalkingMarginAndAFarBoundFromItsHeight) {
   EXPECT_EQ(z.near_m, 0.0);
 }
 
+TEST(ChangedRegions, HeadRoomReachesUpByAFractionOfTheRegion) {
+  BeamWatchParams params;
+  params.head_fraction = 0.3;
+  const KeepOutZone plain = zone_for_changed_region({300, 150, 40, 120}, camera(), params);
+  const KeepOutZone roomy = zone_for_changed_region({300, 150, 40, 120}, camera(), params, true);
+  EXPECT_DOUBLE_EQ(plain.rect_px.y0_px, 150 - 4);
+  EXPECT_DOUBLE_EQ(roomy.rect_px.y0_px, 150 - 4 - 0.3 * 120);
+  // Only upwards: the sides, the bottom and the range bounds are the same.
+  EXPECT_DOUBLE_EQ(roomy.rect_px.x0_px, plain.rect_px.x0_px);
+  EXPECT_DOUBLE_EQ(roomy.rect_px.x1_px, plain.rect_px.x1_px);
+  EXPECT_DOUBLE_EQ(roomy.rect_px.y1_px, plain.rect_px.y1_px);
+  EXPECT_DOUBLE_EQ(roomy.far_m, plain.far_m);
+}
+
 class BeamWatchTest : public ::testing::Test {
  protected:
   geom::RigExtrinsics rig = test::nominal_rig();
@@ -115,6 +129,30 @@ TEST_F(BeamWatchTest, FixedAndTrackedZonesHoldWithoutChange) {
   EXPECT_TRUE(watch.beam_blocked());
   EXPECT_FALSE(*ldv->laser_on());
   EXPECT_EQ(interlock.person_zones().size(), 1u);
+}
+
+// A change nobody's zone explains (a crosser seen from the chest down) keeps a head's room above
+// it; the followed person moving inside their zone does not, as their box holds their head.
+TEST_F(BeamWatchTest, HeadRoomAboveAChangeOnlyWhereNoPersonZoneExplainsIt) {
+  BeamWatchParams params;
+  params.head_fraction = 0.3;
+  cv::Mat moved = noisy_wall(2);
+  cv::rectangle(moved, cv::Rect(430, 250, 40, 120), cv::Scalar(40, 40, 200), cv::FILLED);
+  const geom::PanTilt above = aim_at({450, 225});  // 25 px above the change, within 0.3 x 128
+
+  BeamWatch unexplained(devices(), interlock, params);
+  unexplained.start(noisy_wall(1), camera(), {});
+  unexplained.set_beam(above);
+  unexplained.look(moved);
+  EXPECT_TRUE(unexplained.beam_blocked());
+
+  // The followed person's zone: their box (head included) from 200 px down, at 40-60 m.
+  KeepOutZone followed{{420, 240, 480, 380}, camera(), 60.0, "person", 40.0};
+  BeamWatch explained(devices(), interlock, params);
+  explained.start(noisy_wall(1), camera(), {followed});
+  explained.set_beam(above);
+  explained.look(moved);
+  EXPECT_FALSE(explained.beam_blocked());
 }
 
 TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {

@@ -76,6 +76,45 @@ TEST(MissionSim, ReachesListeningWithoutEverMeasuringOnThePerson) {
   EXPECT_EQ(d.ldv->focus_step().value_or(-1), chosen.focus_step.value_or(-2));
 }
 
+// The wide watch widens the view until the beam's path from 3.5 m on images inside it: a crosser
+// walking into the beam there is seen by the watch.
+TEST(MissionSim, TheWideWatchSeesTheBeamFromThreeAndAHalfMetres) {
+  const auto first_selection = [](bool wide) {
+    std::shared_ptr<sim::World> world;
+    auto clock = make_clock(true);
+    DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+    MissionOptions o;
+    o.duration_s = 12;
+    o.max_listen_s = 0.3;
+    if (wide) use_wide_watch(o);
+    const auto calib = sim::dev_calibration_from_scene(*world);
+    const MissionReport r = run_mission(d, calib, o, {});
+    EXPECT_TRUE(r.status.ok()) << r.status.to_string();
+    return std::pair{r.selections.empty() ? MissionSelection{} : r.selections.front(), calib};
+  };
+  const auto [zoomed, calib] = first_selection(false);
+  const auto [wide, calib_wide] = first_selection(true);
+  ASSERT_FALSE(zoomed.candidates.empty());
+  ASSERT_FALSE(wide.candidates.empty());
+  EXPECT_LT(wide.candidates.front().camera_zoom, zoomed.candidates.front().camera_zoom);
+  ASSERT_GE(wide.chosen, 0);
+  const MissionCandidate& c = wide.candidates[std::size_t(wide.chosen)];
+  ASSERT_TRUE(c.distance_m.has_value());
+  CameraPose cam;
+  cam.pan_rad = c.camera_pan_rad;
+  cam.tilt_rad = c.camera_tilt_rad;
+  cam.intrinsics = calib_wide.intrinsics.at(c.camera_zoom);
+  const SafetyInterlock interlock(calib_wide.extrinsics);
+  EXPECT_TRUE(interlock.beam_in_view(c.ptu, cam, 3.5, *c.distance_m, 0.0));
+  // The zoomed view does not: the beam's first metres image beside it.
+  ASSERT_GE(zoomed.chosen, 0);
+  const MissionCandidate& z = zoomed.candidates[std::size_t(zoomed.chosen)];
+  cam.pan_rad = z.camera_pan_rad;
+  cam.tilt_rad = z.camera_tilt_rad;
+  cam.intrinsics = calib.intrinsics.at(z.camera_zoom);
+  EXPECT_FALSE(interlock.beam_in_view(z.ptu, cam, 3.5, z.distance_m.value_or(20.0), 0.0));
+}
+
 // The overlays the engine publishes come from the mission's hooks: person tracks that cover the
 // person the simulator draws, the zoomed view's regions, and laser spots where the truth puts them.
 TEST(MissionSim, OverlayHooksShowTracksRegionsAndSpotsWhereTheTruthIs) {

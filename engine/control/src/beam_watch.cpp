@@ -1,5 +1,6 @@
 #include "ldv/control/beam_watch.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,14 +40,15 @@ std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Ma
 }
 
 KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camera,
-                                    const BeamWatchParams& params) {
+                                    const BeamWatchParams& params, bool head_room) {
   // A region cut by the top or bottom of the image belongs to somebody at least as tall as it.
   const bool cut = box.y <= 0 || box.br().y >= camera.intrinsics.height_px;
   const double person_px =
       cut ? std::max<double>(box.height, camera.intrinsics.height_px) : double(box.height);
   const double mx = params.margin_fraction * person_px + 4, my = 4;
+  const double up = head_room ? params.head_fraction * box.height : 0.0;
   KeepOutZone z;
-  z.rect_px = {box.x - mx, box.y - my, box.x + box.width + mx, box.y + box.height + my};
+  z.rect_px = {box.x - mx, box.y - my - up, box.x + box.width + mx, box.y + box.height + my};
   z.camera = camera;
   z.far_m = params.tallest_m * camera.intrinsics.fy_px / std::max(4, box.height);
   z.near_m = 0;  // part of a person may be all the camera sees: no near bound
@@ -98,7 +100,7 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
   std::vector<KeepOutZone> zones = fixed_;
   zones.insert(zones.end(), tracked_.begin(), tracked_.end());
   for (const cv::Rect& r : changed_regions(reference_, frame_bgr, p_))
-    zones.push_back(zone_for_changed_region(r, camera_, p_));
+    zones.push_back(zone_for_changed_region(r, camera_, p_, !explained(r)));
   interlock_.set_persons(std::move(zones));
   ++looks_;
   if (d_.clock) last_look_s_ = d_.clock->now_s();
@@ -115,6 +117,18 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
     // Clear again: the laser this watch switched off comes back on.
     if (d_.ldv->set_laser(true).ok()) blocked_ = false;
   }
+}
+
+bool BeamWatch::explained(const cv::Rect& region) const {
+  const double u = region.x + 0.5 * region.width, v = region.y;
+  const auto holds = [&](const KeepOutZone& z) {
+    const PixelRect& q = z.rect_px;
+    return z.camera.pan_rad == camera_.pan_rad && z.camera.tilt_rad == camera_.tilt_rad &&
+           z.camera.intrinsics.fx_px == camera_.intrinsics.fx_px && u >= q.x0_px && u <= q.x1_px &&
+           v >= q.y0_px && v <= q.y1_px;
+  };
+  return std::any_of(fixed_.begin(), fixed_.end(), holds) ||
+         std::any_of(tracked_.begin(), tracked_.end(), holds);
 }
 
 bool BeamWatch::unwatched(geom::PanTilt at) const {

@@ -18,6 +18,11 @@
 
 namespace ldv::control {
 
+void use_wide_watch(MissionOptions& options) {
+  options.watch_beam_from_m = 3.5;
+  options.watch.head_fraction = 0.3;
+}
+
 double MissionReport::detection_to_listening_s() const {
   if (selections.empty() || first_detection_s < 0 || selections.front().listening_s < 0) return -1;
   return selections.front().listening_s - first_detection_s;
@@ -206,6 +211,7 @@ class Mission {
       if (calib_.intrinsics.at(z).fy_px > want_f) break;
       zoom = z;
     }
+    zoom = watched_zoom(p, pan, tilt, zoom);
     if (Status s = d_.camera->move_to(pan, tilt); !s.ok()) return s;
     if (Status s = d_.camera->start_zoom(zoom); !s.ok()) return s;
     // The lens travels for most of a second (2.5 s over the full range): the PTU and the focus
@@ -214,6 +220,40 @@ class Mission {
     if (Status s = d_.camera->await_zoom(); !s.ok()) return s;
     if (aimed) (void)d_.ptu->await_motion();  // best effort: pointing reads where it arrived
     return {};
+  }
+
+  // A person's range from their image height: people are about 1.7 m tall.
+  double person_range_m(const PersonView& p) const {
+    return std::clamp(1.7 * p.camera.intrinsics.fy_px / std::max(8, p.box.height), o_.near_m,
+                      o_.far_m);
+  }
+
+  // The widest of `zoom` and the zooms at which the beam aimed at the person's centre images
+  // inside the view, a tenth of the image in from its border, from watch_beam_from_m out to the
+  // person: the watch sees people walk into the beam only where the beam images inside its view,
+  // and from the rig the beam's first metres image far to the side of a far person, as the mirror
+  // sits a metre from the camera (ldv-bench safety, seeds 23 and 29: crossers 4-7 m from the rig
+  // walked into a beam that imaged outside the zoomed view of a person 15-20 m away). The
+  // candidates are around the person: the margin is for their beams.
+  int watched_zoom(const PersonView& p, double pan_rad, double tilt_rad, int zoom) const {
+    if (!(o_.watch_beam_from_m > 0)) return zoom;
+    const double range_m = person_range_m(p);
+    if (!(range_m > o_.watch_beam_from_m)) return zoom;
+    const Eigen::Vector2d centre_px{p.box.x + 0.5 * p.box.width, p.box.y + 0.5 * p.box.height};
+    const geom::Ray3 ray = geom::camera_ray_in_ldv(calib_.extrinsics, p.camera.intrinsics,
+                                                   p.camera.pan_rad, p.camera.tilt_rad, centre_px);
+    const auto inv = geom::point_beam_at(calib_.extrinsics, ray.origin + range_m * ray.direction,
+                                         geom::PanTilt{});
+    if (!inv) return zoom;
+    for (; zoom > 0; zoom = std::max(0, zoom - 64)) {
+      CameraPose cam;
+      cam.pan_rad = pan_rad;
+      cam.tilt_rad = tilt_rad;
+      cam.intrinsics = calib_.intrinsics.at(zoom);
+      const double margin_px = 0.05 * cam.intrinsics.width_px;
+      if (interlock_.beam_in_view(inv->ptu, cam, o_.watch_beam_from_m, range_m, margin_px)) break;
+    }
+    return zoom;
   }
 
   // While zooming, with the laser off: the PTU starts towards the beam that meets, at the
@@ -225,9 +265,7 @@ class Mission {
     auto laser = d_.ldv->laser_on();
     if (!laser || *laser) return false;  // the beam must be off while it moves unguarded
     const geom::Intrinsics& k = p.camera.intrinsics;
-    // A person is about 1.7 m tall: their range from their image height in the wide view.
-    const double range_m =
-        std::clamp(1.7 * k.fy_px / std::max(8, p.box.height), o_.near_m, o_.far_m);
+    const double range_m = person_range_m(p);
     const Eigen::Vector2d above_head_px{p.box.x + 0.5 * p.box.width, p.box.y - 0.2 * p.box.height};
     const geom::Ray3 ray = geom::camera_ray_in_ldv(calib_.extrinsics, k, p.camera.pan_rad,
                                                    p.camera.tilt_rad, above_head_px);

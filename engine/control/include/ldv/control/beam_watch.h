@@ -24,6 +24,11 @@ struct BeamWatchParams {
   // the frame it waits for, a quarter of a 1.7 m person's image height. People walk on the
   // floor: the room is sideways (in image x); up and down the zone grows only by its outline.
   double margin_fraction = 0.25;
+  // Above a changed region no person zone explains, this fraction of its height is kept out too
+  // (a head that did not change against the background). A region inside the zone of a detected
+  // person is that person, whose head the detector's box holds: the surfaces just above the
+  // followed person are the likeliest candidates.
+  double head_fraction = 0.0;
   double period_s = 0.15;  // device time between looks
   // The tallest person the far bound allows for (m), with the box error: a changed region of
   // image height h lies nearer than tallest_m * f / h (part of a person is no taller than all).
@@ -48,9 +53,13 @@ std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Ma
                                       const BeamWatchParams& params = {});
 
 // The keep-out zone for a changed region seen in `camera`: the box with its walking margin, from
-// the camera out to the range a person this tall in the image can be at.
+// the camera out to the range a person this tall in the image can be at. With `head_room`, also
+// head_fraction of its height above it: what changed of a person may be their clothes only, a
+// head and hair the colour of the wall behind staying out of the region (ldv-bench safety, seed
+// 25: a crosser 4.5 m from the rig was seen from the chest down, and the beam, imaged 35 px above
+// the region, hit their head).
 KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camera,
-                                    const BeamWatchParams& params = {});
+                                    const BeamWatchParams& params = {}, bool head_room = false);
 
 class BeamWatch {
  public:
@@ -93,6 +102,8 @@ class BeamWatch {
   cv::Mat reference_;
   CameraPose camera_;
   std::vector<KeepOutZone> fixed_, tracked_;
+  // Whether the top of a changed region lies in a zone of a detected person drawn in this view.
+  bool explained(const cv::Rect& region) const;
   bool unwatched(geom::PanTilt at) const;
 
   std::optional<geom::PanTilt> beam_;

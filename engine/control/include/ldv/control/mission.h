@@ -33,12 +33,17 @@ namespace ldv::control {
 struct MissionOptions {
   FocusStrategy focus = FocusStrategy::fast;
   PointingMethod pointing = PointingMethod::model;
-  double duration_s = 30.0;              // device time from the start, listening included
-  double detect_timeout_s = 20.0;        // give up when no person shows in this long
-  int max_candidates = 4;                // surfaces tested per selection
-  int level_reads = 3;                   // reads per candidate, at different spots of it
-  int level_sweep_counts = 2;            // PTU counts the spot sweeps sideways during those reads
-  double person_view_heights = 2.5;      // the zoomed view is this many person heights tall
+  double duration_s = 30.0;          // device time from the start, listening included
+  double detect_timeout_s = 20.0;    // give up when no person shows in this long
+  int max_candidates = 4;            // surfaces tested per selection
+  int level_reads = 3;               // reads per candidate, at different spots of it
+  int level_sweep_counts = 2;        // PTU counts the spot sweeps sideways during those reads
+  double person_view_heights = 2.5;  // the zoomed view is this many person heights tall
+  // The zoomed view is widened until the beam's path to the person images inside it from this
+  // range on (m; 0: not widened), so the watch sees anybody walking into it there. Nearer than
+  // this is the rig's own space, where nobody is expected to walk (keep it clear). Off by
+  // default: see use_wide_watch.
+  double watch_beam_from_m = 0.0;
   double reselect_person_heights = 1.5;  // re-select when the person is this far from the surface
   double pointing_accept_px = 3.0;       // a non-converged pointing this close still gets measured
   // Device time a candidate's pointing may spend in spot searches that find nothing before it
@@ -63,6 +68,14 @@ struct MissionOptions {
   // tested and while listening.
   BeamWatchParams watch;
 };
+
+// The wide watch (ldv-bench safety and mission --wide-watch): the beam's path watched from 3.5 m
+// on, and head room above unexplained changes. The mirror sits a metre from the camera, so this
+// is the widest zoom or nearly for a person beyond 10 m. Measured (docs/BENCHMARKS.md): no
+// safety event in 40 missions where the zoomed view had 4, but the interlock, seeing the whole
+// beam path, refuses most candidates beside and below the person (1.3 of 4 measured per
+// selection instead of 2.85), which defeats the hypothesis-and-test; hence not the default.
+void use_wide_watch(MissionOptions& options);
 
 struct MissionCandidate {
   std::string label;  // "L1", "L2", ... in ranking order (Table 4's names)
