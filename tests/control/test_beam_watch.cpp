@@ -155,6 +155,26 @@ TEST_F(BeamWatchTest, HeadRoomAboveAChangeOnlyWhereNoPersonZoneExplainsIt) {
   EXPECT_FALSE(explained.beam_blocked());
 }
 
+// A change all inside a detected person's zone is that person moving, at their range (a beam
+// passing in front of them, nearer, is clear of them); the same change with nobody's zone around
+// it, or reaching out of it, may be anybody at any nearer range.
+TEST_F(BeamWatchTest, AChangeInsideAPersonZoneTakesThatPersonsRange) {
+  const auto moving_near_m = [&](const std::vector<KeepOutZone>& fixed, cv::Rect change) {
+    cv::Mat moved = noisy_wall(2);
+    cv::rectangle(moved, change, cv::Scalar(40, 40, 200), cv::FILLED);
+    BeamWatch watch(devices(), interlock);
+    watch.start(noisy_wall(1), camera(), fixed);
+    watch.look(moved);
+    for (const KeepOutZone& z : interlock.person_zones())
+      if (z.label == "moving") return z.near_m;
+    return -1.0;
+  };
+  const KeepOutZone followed{{380, 150, 520, 370}, camera(), 60.0, "person", 40.0};
+  EXPECT_EQ(moving_near_m({}, {430, 200, 40, 120}), 0.0);
+  EXPECT_EQ(moving_near_m({followed}, {430, 200, 40, 120}), 40.0);
+  EXPECT_EQ(moving_near_m({followed}, {490, 200, 40, 120}), 0.0);  // reaches out of the zone
+}
+
 TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {
   BeamWatch watch(devices(), interlock);
   watch.start(noisy_wall(1), camera(), {});

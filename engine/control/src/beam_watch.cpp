@@ -99,8 +99,11 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
   if (!active_) return;
   std::vector<KeepOutZone> zones = fixed_;
   zones.insert(zones.end(), tracked_.begin(), tracked_.end());
-  for (const cv::Rect& r : changed_regions(reference_, frame_bgr, p_))
-    zones.push_back(zone_for_changed_region(r, camera_, p_, !explained(r)));
+  for (const cv::Rect& r : changed_regions(reference_, frame_bgr, p_)) {
+    KeepOutZone z = zone_for_changed_region(r, camera_, p_, !explained(r));
+    if (const KeepOutZone* person = holding_zone(r)) z.near_m = person->near_m;
+    zones.push_back(std::move(z));
+  }
   interlock_.set_persons(std::move(zones));
   ++looks_;
   if (d_.clock) last_look_s_ = d_.clock->now_s();
@@ -117,6 +120,19 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
     // Clear again: the laser this watch switched off comes back on.
     if (d_.ldv->set_laser(true).ok()) blocked_ = false;
   }
+}
+
+const KeepOutZone* BeamWatch::holding_zone(const cv::Rect& region) const {
+  for (const auto* zones : {&fixed_, &tracked_})
+    for (const KeepOutZone& z : *zones) {
+      const PixelRect& q = z.rect_px;
+      if (z.near_m > 0 && z.camera.pan_rad == camera_.pan_rad &&
+          z.camera.tilt_rad == camera_.tilt_rad &&
+          z.camera.intrinsics.fx_px == camera_.intrinsics.fx_px && region.x >= q.x0_px &&
+          region.y >= q.y0_px && region.br().x <= q.x1_px && region.br().y <= q.y1_px)
+        return &z;
+    }
+  return nullptr;
 }
 
 bool BeamWatch::explained(const cv::Rect& region) const {

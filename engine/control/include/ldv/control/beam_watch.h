@@ -104,6 +104,10 @@ class BeamWatch {
   std::vector<KeepOutZone> fixed_, tracked_;
   // Whether the top of a changed region lies in a zone of a detected person drawn in this view.
   bool explained(const cv::Rect& region) const;
+  // The zone of a detected person, drawn in this view with a near bound, that holds all of a
+  // changed region: that person moving, at the range the zone bounds (a change reaching out of
+  // it may be somebody nearer).
+  const KeepOutZone* holding_zone(const cv::Rect& region) const;
   bool unwatched(geom::PanTilt at) const;
 
   std::optional<geom::PanTilt> beam_;

@@ -73,8 +73,8 @@ struct MissionOptions {
 // on, and head room above unexplained changes. The mirror sits a metre from the camera, so this
 // is the widest zoom or nearly for a person beyond 10 m. Measured (docs/BENCHMARKS.md): no
 // safety event in 40 missions where the zoomed view had 4, but the interlock, seeing the whole
-// beam path, refuses most candidates beside and below the person (1.3 of 4 measured per
-// selection instead of 2.85), which defeats the hypothesis-and-test; hence not the default.
+// beam path, refuses more candidates beside and below the person (1.95 of 4 measured per
+// selection instead of 2.85), which weakens the hypothesis-and-test; hence not the default.
 void use_wide_watch(MissionOptions& options);
 
 struct MissionCandidate {
