@@ -122,29 +122,33 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
   }
 }
 
+namespace {
+// Whether a zone was drawn in the view `camera` (its pixels are that view's pixels).
+bool drawn_in(const KeepOutZone& z, const CameraPose& camera) {
+  return z.camera.pan_rad == camera.pan_rad && z.camera.tilt_rad == camera.tilt_rad &&
+         z.camera.intrinsics.fx_px == camera.intrinsics.fx_px;
+}
+
+bool contains(const PixelRect& q, double u, double v) {
+  return u >= q.x0_px && u <= q.x1_px && v >= q.y0_px && v <= q.y1_px;
+}
+}  // namespace
+
 const KeepOutZone* BeamWatch::holding_zone(const cv::Rect& region) const {
   for (const auto* zones : {&fixed_, &tracked_})
-    for (const KeepOutZone& z : *zones) {
-      const PixelRect& q = z.rect_px;
-      if (z.near_m > 0 && z.camera.pan_rad == camera_.pan_rad &&
-          z.camera.tilt_rad == camera_.tilt_rad &&
-          z.camera.intrinsics.fx_px == camera_.intrinsics.fx_px && region.x >= q.x0_px &&
-          region.y >= q.y0_px && region.br().x <= q.x1_px && region.br().y <= q.y1_px)
+    for (const KeepOutZone& z : *zones)
+      if (z.near_m > 0 && drawn_in(z, camera_) && contains(z.rect_px, region.x, region.y) &&
+          contains(z.rect_px, region.br().x, region.br().y))
         return &z;
-    }
   return nullptr;
 }
 
 bool BeamWatch::explained(const cv::Rect& region) const {
-  const double u = region.x + 0.5 * region.width, v = region.y;
-  const auto holds = [&](const KeepOutZone& z) {
-    const PixelRect& q = z.rect_px;
-    return z.camera.pan_rad == camera_.pan_rad && z.camera.tilt_rad == camera_.tilt_rad &&
-           z.camera.intrinsics.fx_px == camera_.intrinsics.fx_px && u >= q.x0_px && u <= q.x1_px &&
-           v >= q.y0_px && v <= q.y1_px;
+  const auto holds_top = [&](const KeepOutZone& z) {
+    return drawn_in(z, camera_) && contains(z.rect_px, region.x + 0.5 * region.width, region.y);
   };
-  return std::any_of(fixed_.begin(), fixed_.end(), holds) ||
-         std::any_of(tracked_.begin(), tracked_.end(), holds);
+  return std::any_of(fixed_.begin(), fixed_.end(), holds_top) ||
+         std::any_of(tracked_.begin(), tracked_.end(), holds_top);
 }
 
 bool BeamWatch::unwatched(geom::PanTilt at) const {
