@@ -229,12 +229,12 @@ class Mission {
   }
 
   // The widest of `zoom` and the zooms at which the beam aimed at the person's centre images
-  // inside the view, a tenth of the image in from its border, from watch_beam_from_m out to the
-  // person: the watch sees people walk into the beam only where the beam images inside its view,
-  // and from the rig the beam's first metres image far to the side of a far person, as the mirror
-  // sits a metre from the camera (ldv-bench safety, seeds 23 and 29: crossers 4-7 m from the rig
-  // walked into a beam that imaged outside the zoomed view of a person 15-20 m away). The
-  // candidates are around the person: the margin is for their beams.
+  // inside the view, a twentieth of its width in from its border, from watch_beam_from_m out to
+  // the person: the watch sees people walk into the beam only where the beam images inside its
+  // view, and from the rig the beam's first metres image far to the side of a far person, as the
+  // mirror sits a metre from the camera (ldv-bench safety, seeds 23 and 29: crossers 4-7 m from
+  // the rig walked into a beam that imaged outside the zoomed view of a person about 25 m away).
+  // The candidates are around the person: the margin is for their beams.
   int watched_zoom(const PersonView& p, double pan_rad, double tilt_rad, int zoom) const {
     if (!(o_.watch_beam_from_m > 0)) return zoom;
     const double range_m = person_range_m(p);
