@@ -245,10 +245,10 @@ class Mission {
     const auto inv = geom::point_beam_at(calib_.extrinsics, ray.origin + range_m * ray.direction,
                                          geom::PanTilt{});
     if (!inv) return zoom;
+    CameraPose cam;
+    cam.pan_rad = pan_rad;
+    cam.tilt_rad = tilt_rad;
     for (; zoom > 0; zoom = std::max(0, zoom - 64)) {
-      CameraPose cam;
-      cam.pan_rad = pan_rad;
-      cam.tilt_rad = tilt_rad;
       cam.intrinsics = calib_.intrinsics.at(zoom);
       const double margin_px = 0.05 * cam.intrinsics.width_px;
       if (interlock_.beam_in_view(inv->ptu, cam, o_.watch_beam_from_m, range_m, margin_px)) break;

@@ -25,9 +25,9 @@ struct BeamWatchParams {
   // floor: the room is sideways (in image x); up and down the zone grows only by its outline.
   double margin_fraction = 0.25;
   // Above a changed region no person zone explains, this fraction of its height is kept out too
-  // (a head that did not change against the background). A region inside the zone of a detected
-  // person is that person, whose head the detector's box holds: the surfaces just above the
-  // followed person are the likeliest candidates.
+  // (a head that did not change against the background). A region whose top lies in the zone of a
+  // detected person is that person, whose head the detector's box holds: the surfaces just above
+  // the followed person are the likeliest candidates.
   double head_fraction = 0.0;
   double period_s = 0.15;  // device time between looks
   // The tallest person the far bound allows for (m), with the box error: a changed region of
