@@ -175,6 +175,25 @@ TEST_F(BeamWatchTest, AChangeInsideAPersonZoneTakesThatPersonsRange) {
   EXPECT_EQ(moving_near_m({followed}, {490, 200, 40, 120}), 0.0);  // reaches out of the zone
 }
 
+// Somebody already standing in the reference is no change; found against an empty view, they are
+// kept out until the next start, at any look, and the interlock has them at once.
+TEST_F(BeamWatchTest, StandingRegionsHoldUntilTheNextStart) {
+  BeamWatch watch(devices(), interlock);
+  watch.start(noisy_wall(1), camera(), {});
+  const geom::PanTilt beam = aim_at({450, 240});
+  watch.add_standing({{430, 150, 40, 120}});
+  ASSERT_EQ(interlock.person_zones().size(), 1u);
+  EXPECT_EQ(interlock.person_zones().front().label, "standing");
+  EXPECT_FALSE(interlock.check_pose(beam).ok());
+  watch.set_beam(beam);
+  watch.look(noisy_wall(2));
+  EXPECT_TRUE(watch.beam_blocked());
+  EXPECT_FALSE(*ldv->laser_on());
+  watch.start(noisy_wall(1), camera(), {});
+  watch.look(noisy_wall(3));
+  EXPECT_TRUE(interlock.person_zones().empty());
+}
+
 TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {
   BeamWatch watch(devices(), interlock);
   watch.start(noisy_wall(1), camera(), {});

@@ -60,6 +60,13 @@ TEST(PersonView, ACutBoxKeepsOutEverythingPastItsBorderAndHasNoNearBound) {
   EXPECT_GE(thin.rect_px.x1_px - thin.rect_px.x0_px, 0.35 * 240);
 }
 
+// A box no taller than 1.3 x its width is no whole person: its height gives no near bound.
+TEST(PersonView, AFragmentNotShapedLikeAPersonHasNoNearBound) {
+  EXPECT_GT(person_zone(person_view({300, 100, 60, 80}, camera(800))).near_m, 0.0);
+  EXPECT_EQ(person_zone(person_view({300, 100, 98, 74}, camera(800))).near_m, 0.0);
+  EXPECT_EQ(person_zone(person_view({300, 100, 70, 90}, camera(800))).near_m, 0.0);
+}
+
 TEST(PersonView, BelowAPersonTheirLegsAndTheFloorAreKeptOutAtAnyNearerRange) {
   std::vector<KeepOutZone> zones;
   add_person_zones(person_view({300, 100, 60, 240}, camera(800)), zones);

@@ -74,6 +74,7 @@ void BeamWatch::start(const cv::Mat& reference_bgr, const CameraPose& camera,
                        std::max(view_range_m_->second, z.far_m)};
   }
   tracked_.clear();
+  standing_.clear();
   blocked_ = false;
   active_ = !reference_.empty();
   last_look_s_ = d_.clock ? d_.clock->now_s() : 0;
@@ -95,15 +96,32 @@ void BeamWatch::tick() {
   in_tick_ = false;
 }
 
-void BeamWatch::look(const cv::Mat& frame_bgr) {
-  if (!active_) return;
+std::vector<KeepOutZone> BeamWatch::held_zones() const {
   std::vector<KeepOutZone> zones = fixed_;
   zones.insert(zones.end(), tracked_.begin(), tracked_.end());
-  for (const cv::Rect& r : changed_regions(reference_, frame_bgr, p_)) {
-    KeepOutZone z = zone_for_changed_region(r, camera_, p_, !explained(r));
-    if (const KeepOutZone* person = holding_zone(r)) z.near_m = person->near_m;
-    zones.push_back(std::move(z));
+  zones.insert(zones.end(), standing_.begin(), standing_.end());
+  return zones;
+}
+
+KeepOutZone BeamWatch::zone_for(const cv::Rect& region) const {
+  KeepOutZone z = zone_for_changed_region(region, camera_, p_, !explained(region));
+  if (const KeepOutZone* person = holding_zone(region)) z.near_m = person->near_m;
+  return z;
+}
+
+void BeamWatch::add_standing(const std::vector<cv::Rect>& regions) {
+  if (!active_) return;
+  for (const cv::Rect& r : regions) {
+    standing_.push_back(zone_for(r));
+    standing_.back().label = "standing";
   }
+  interlock_.set_persons(held_zones());
+}
+
+void BeamWatch::look(const cv::Mat& frame_bgr) {
+  if (!active_) return;
+  std::vector<KeepOutZone> zones = held_zones();
+  for (const cv::Rect& r : changed_regions(reference_, frame_bgr, p_)) zones.push_back(zone_for(r));
   interlock_.set_persons(std::move(zones));
   ++looks_;
   if (d_.clock) last_look_s_ = d_.clock->now_s();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ldv/control/device_guard.h"
+#include "ldv/control/empty_view.h"
 #include "ldv/control/focus.h"
 #include "ldv/control/interlock.h"
 #include "ldv/control/person_view.h"
@@ -192,11 +193,26 @@ class Mission {
       if (h_.on_tracks) h_.on_tracks(to_tracks(tracks));
       if (const vision::Track* best = largest_confirmed(tracks)) {
         others_ = others_than(tracks, best, cam);
+        remember_empty_view(detector, cam);
         return person_view(best->box, cam);
       }
     }
     return Status(StatusCode::timeout, "no person seen");
   }
+
+  // The detector's background (its model leaves the people it tracks out) as an empty view of
+  // the scene. The last few are kept: a person who stood still all through one detector's
+  // frames is in its background, but may not be where an earlier one looked (ldv-bench safety,
+  // lab seed 250: a re-detection's detector started with the followed person standing in view).
+  void remember_empty_view(const vision::TargetDetector& detector, const CameraPose& cam) {
+    if (detector.background().empty()) return;
+    EmptyView empty;
+    detector.background().convertTo(empty.bgr, CV_8UC3);
+    empty.camera = cam;
+    empty_views_.push_back(std::move(empty));
+    if (empty_views_.size() > kEmptyViewsKept) empty_views_.erase(empty_views_.begin());
+  }
+  static constexpr std::size_t kEmptyViewsKept = 3;
 
   // Centres the camera on the person and zooms so the view is person_view_heights tall.
   Status zoom_on(const PersonView& p) {
@@ -469,6 +485,23 @@ class Mission {
     return order;
   }
 
+  // The regions of the watch's reference where it differs from the empty views kept: people
+  // standing there since before it, whom no change against it can show.
+  void watch_standing(const cv::Mat& reference_bgr, const CameraPose& cam) {
+    if (empty_views_.empty()) return;
+    std::vector<cv::Rect> standing;
+    for (const EmptyView& empty : empty_views_) {
+      const auto found = regions_unlike_empty_view(calib_.extrinsics, empty, reference_bgr, cam);
+      standing.insert(standing.end(), found.begin(), found.end());
+    }
+    watch_.add_standing(standing);
+    std::string boxes;
+    for (const cv::Rect& r : standing)
+      boxes += " (" + std::to_string(r.x) + ", " + std::to_string(r.y) + ") " +
+               std::to_string(r.width) + "x" + std::to_string(r.height);
+    log("info", std::to_string(standing.size()) + " region(s) unlike an empty view:" + boxes);
+  }
+
   // Steps 2-6 for the person in `person` (camera still at person.camera).
   // Fills `sel` as far as it gets: a failed selection keeps what it measured.
   Status select(const PersonView& person, MissionSelection& sel) {
@@ -482,7 +515,10 @@ class Mission {
     double t = now();
     (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
     auto frame = grab();
-    if (frame) watch_.start(*frame, person.camera, people);
+    if (frame) {
+      watch_.start(*frame, person.camera, people);
+      if (o_.watch_standing) watch_standing(*frame, person.camera);
+    }
     laser_on_if_clear();
     if (!frame) return frame.status();
     const vision::Segmentation seg = vision::segment_fast(*frame);
@@ -688,6 +724,7 @@ class Mission {
                              box.br().x > view.camera.intrinsics.width_px - 4 ||
                              box.br().y > view.camera.intrinsics.height_px - 4;
       if ((c - surface_px).norm() > limit || near_edge) {
+        remember_empty_view(detector, view.camera);
         step("listen", t);
         return std::optional<PersonView>(now_view);
       }
@@ -707,7 +744,8 @@ class Mission {
   FocusMemory memory_;
   std::unique_ptr<Focuser> focuser_;
   std::optional<double> last_range_;
-  std::vector<PersonView> others_;  // the other people last seen, in the view they were seen in
+  std::vector<PersonView> others_;      // the other people last seen, in the view they were seen in
+  std::vector<EmptyView> empty_views_;  // the last detectors' backgrounds, oldest first
   int zoom_ = 0;
   MissionReport rep_;
 };

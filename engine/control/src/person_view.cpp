@@ -95,6 +95,10 @@ KeepOutZone person_zone(const PersonView& p) {
   // Cut at the top or bottom, the person is taller in the image than the box: nearer than its
   // height says, so no near bound (the far bound only grows, which is the safe side).
   if (p.cut_top || p.cut_bottom) z.near_m = 0.0;
+  // Not a person's shape (no taller than 1.3 x its width, the detector's person aspect): a
+  // fragment of somebody, whose height says nothing of their range (ldv-bench safety, lab seed
+  // 38: a 98 x 74 px box of a person 2.9 m away, whose zone passed the beam in front of them).
+  if (p.box.height < 1.3 * p.box.width) z.near_m = 0.0;
   z.label = "person";
   return z;
 }

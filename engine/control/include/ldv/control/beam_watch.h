@@ -79,6 +79,11 @@ class BeamWatch {
   void forget_beam() { beam_.reset(); }
   // Zones from elsewhere that hold until replaced (the people a tracker follows while listening).
   void set_tracked(std::vector<KeepOutZone> zones) { tracked_ = std::move(zones); }
+  // Regions of this view where people already stood when the reference was taken (found against
+  // an empty view of the scene, empty_view.h): a change against the reference cannot show them.
+  // Each becomes a zone like a changed region's, held until the next start, and the interlock
+  // gets them at once.
+  void add_standing(const std::vector<cv::Rect>& regions);
 
   // Looks again when `period_s` has passed since the last look (grabbing a frame).
   void tick();
@@ -101,7 +106,11 @@ class BeamWatch {
   bool active_ = false, blocked_ = false, in_tick_ = false;
   cv::Mat reference_;
   CameraPose camera_;
-  std::vector<KeepOutZone> fixed_, tracked_;
+  std::vector<KeepOutZone> fixed_, tracked_, standing_;
+  // The zone for a region of this view that changed or stands out: walking room, head room
+  // unless a person zone explains it, and that person's near bound when one holds it.
+  KeepOutZone zone_for(const cv::Rect& region) const;
+  std::vector<KeepOutZone> held_zones() const;  // fixed, tracked and standing
   // Whether the top of a changed region lies in a zone of a detected person drawn in this view.
   bool explained(const cv::Rect& region) const;
   // The zone of a detected person, drawn in this view with a near bound, that holds all of a

@@ -67,6 +67,9 @@ struct MissionOptions {
   // Watching the still zoomed view for people walking into the beam path while candidates are
   // tested and while listening.
   BeamWatchParams watch;
+  // The watch also keeps out of where the zoomed view's reference differs from the detector's
+  // background (empty_view.h): people who stood still since before it, whom no change shows.
+  bool watch_standing = true;
 };
 
 // The wide watch (ldv-bench safety and mission --wide-watch): the beam's path watched from 3.5 m
