@@ -69,20 +69,49 @@ class FakeCamera final : public PtzCamera {
     return {};
   }
   Status set_zoom(int z) override {
-    pos_.zoom_position = z;
+    if (Status s = start_zoom(z); !s.ok()) return s;
+    return await_zoom();
+  }
+  // The lens travels at a constant speed in device time (instantly unless set_zoom_travel_s).
+  Status start_zoom(int z) override {
+    zoom_from_ = zoom_now();
+    zoom_to_ = z;
+    zoom_start_s_ = clock_->now_s();
+    zoom_end_s_ = zoom_start_s_ + full_travel_s_ * std::abs(z - zoom_from_) / 16384.0;
     return {};
   }
-  Result<PtzPosition> position() override { return pos_; }
+  Status await_zoom(double timeout_s = 10.0) override {
+    if (zoom_end_s_ > clock_->now_s() + timeout_s) {
+      clock_->sleep_for(timeout_s);
+      return {StatusCode::timeout, "fake camera: zoom still travelling"};
+    }
+    clock_->sleep_until(zoom_end_s_);
+    return {};
+  }
+  Result<PtzPosition> position() override {
+    PtzPosition p = pos_;
+    p.zoom_position = zoom_now();
+    return p;
+  }
   Result<PtzLimits> limits() override {
     PtzLimits l;
     l.width_px = 64;
     l.height_px = 48;
     return l;
   }
+  void set_zoom_travel_s(double full_range_s) { full_travel_s_ = full_range_s; }
 
  private:
+  int zoom_now() const {
+    const double t = clock_->now_s();
+    if (t >= zoom_end_s_) return zoom_to_;
+    const double a = (t - zoom_start_s_) / (zoom_end_s_ - zoom_start_s_);
+    return zoom_from_ + static_cast<int>(std::lround(a * (zoom_to_ - zoom_from_)));
+  }
   std::shared_ptr<Clock> clock_;
   PtzPosition pos_;
+  double full_travel_s_ = 0, zoom_start_s_ = 0, zoom_end_s_ = 0;
+  int zoom_from_ = 0, zoom_to_ = 0;
   std::uint64_t seq_ = 0;
 };
 

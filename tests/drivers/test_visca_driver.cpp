@@ -124,6 +124,44 @@ TEST_P(ViscaDriverTest, RecoversFromEveryInjectedFault) {
   EXPECT_EQ(rig.emulator->faults().injected(), kAllFaults.size());
 }
 
+TEST_P(ViscaDriverTest, StartZoomReturnsAtTheAckAndAwaitZoomAtTheCompletion) {
+  auto rig = make_rig(GetParam());
+  ASSERT_TRUE(rig.driver);
+  rig.backing->set_zoom_travel_s(1.0);  // the full range in 1 s: 8192 counts in 0.5 s
+  const double t0 = rig.clock->now_s();
+  ASSERT_TRUE(rig.driver->start_zoom(8192).ok());
+  EXPECT_LT(rig.clock->now_s() - t0, 0.25);  // back at the ACK, the lens on its way
+  // Other commands go on meanwhile: a pan/tilt completes on a socket of its own.
+  ASSERT_TRUE(rig.driver->move_to(deg(10), 0).ok());
+  rig.clock->sleep_for(0.2);
+  auto mid = rig.driver->position();
+  ASSERT_TRUE(mid.ok()) << mid.status().to_string();
+  EXPECT_GT(mid->zoom_position, 0);
+  EXPECT_LT(mid->zoom_position, 8192);
+  // A wait shorter than the travel says so; a longer one returns once the lens has arrived.
+  const Status early = rig.driver->await_zoom(0.05);
+  EXPECT_EQ(early.code(), StatusCode::timeout) << early.to_string();
+  EXPECT_NE(early.message().find("still travelling to 8192"), std::string::npos) << early.message();
+  ASSERT_TRUE(rig.driver->await_zoom(5.0).ok());
+  EXPECT_GE(rig.clock->now_s() - t0, 0.5);
+  EXPECT_LT(rig.clock->now_s() - t0, 0.5 + 0.1);  // within a poll or two of the arrival
+  auto p = rig.driver->position();
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->zoom_position, 8192);
+  // The completion came and was taken as the zoom's, not as a stray packet.
+  EXPECT_EQ(rig.driver->stats().resyncs, 0u) << to_string(rig.driver->stats());
+  EXPECT_EQ(rig.driver->stats().failed, 0u);
+  // A zoom started while one travels waits for it first (both within the rig's 0.3 s
+  // completion timeout); set_zoom waits for its own end.
+  ASSERT_TRUE(rig.driver->start_zoom(6000).ok());
+  const Status s = rig.driver->set_zoom(4096);
+  ASSERT_TRUE(s.ok()) << s.to_string();
+  p = rig.driver->position();
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->zoom_position, 4096);
+  EXPECT_EQ(rig.driver->stats().resyncs, 0u) << to_string(rig.driver->stats());
+}
+
 INSTANTIATE_TEST_SUITE_P(Links, ViscaDriverTest, ::testing::Values(Link::serial_pty, Link::ip_udp),
                          [](const auto& p) {
                            return p.param == Link::serial_pty ? "serial_pty" : "ip_udp";

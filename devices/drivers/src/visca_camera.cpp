@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <thread>
 
 namespace ldv::drivers {
 
@@ -56,8 +57,12 @@ Result<Bytes> ViscaCamera::receive(double timeout_s) {
     if (!d) return d.status();
     auto m = visca::decode_ip(*d);
     if (!m) return m.status();
-    if (m->sequence != sequence_) {  // a late answer to an earlier attempt
-      ++stats_.resyncs;
+    if (m->sequence != sequence_) {
+      // The zoom's completion carries the zoom command's number; anything else is a late answer
+      // to an earlier attempt.
+      if (!(m->type == visca::kIpReply && m->sequence == zoom_sequence_ &&
+            take_zoom_reply(m->payload)))
+        ++stats_.resyncs;
       continue;
     }
     if (m->type == visca::kIpControlReply) {
@@ -94,6 +99,39 @@ Status ViscaCamera::reset_sequence() {
     }
     ++stats_.resyncs;
   }
+}
+
+void ViscaCamera::drain_unsolicited() {
+  if (!options_.over_ip) {
+    while (auto raw = reader_.next(*transport_, 0.0))
+      if (!take_zoom_reply(*raw)) ++stats_.resyncs;
+    return;
+  }
+  for (;;) {
+    auto d = transport_->read_some(65536, 0.0);
+    if (!d) return;
+    auto m = visca::decode_ip(*d);
+    if (m && m->type == visca::kIpReply && m->sequence == zoom_sequence_)
+      (void)take_zoom_reply(m->payload);
+  }
+}
+
+bool ViscaCamera::take_zoom_reply(const Bytes& packet) {
+  if (zoom_socket_ == 0) return false;
+  const auto r = visca::decode_reply(packet);
+  if (r.address != options_.address || r.socket != zoom_socket_) return false;
+  if (r.kind != visca::ReplyKind::error &&
+      !(r.kind == visca::ReplyKind::completion && r.payload.empty()))
+    return false;
+  zoom_socket_ = 0;
+  if (!zoom_pending_) return true;  // late: await_zoom() already read the zoom at its target
+  zoom_pending_ = false;
+  if (r.kind == visca::ReplyKind::error) {
+    ++stats_.device_errors;
+    zoom_status_ = visca::error_status(
+        r.error_code, options_.name + " [zoom to " + std::to_string(zoom_target_) + "]");
+  }
+  return true;
 }
 
 void ViscaCamera::resync() {
@@ -150,16 +188,14 @@ Status ViscaCamera::configure() {
   return {};
 }
 
-Result<Bytes> ViscaCamera::attempt(const Bytes& packet, bool inquiry, double timeout_s) {
-  // Drop anything unsolicited so it is not taken for this request's answer.
-  if (!options_.over_ip) {
-    while (reader_.next(*transport_, 0.0)) ++stats_.resyncs;
-  } else {
-    transport_->flush_input();
-  }
+Result<Bytes> ViscaCamera::attempt(const Bytes& packet, bool inquiry, double timeout_s,
+                                   bool ack_only) {
+  // Take in what is unsolicited so it is not taken for this request's answer.
+  drain_unsolicited();
   if (Status s = send(packet, inquiry); !s.ok()) return s;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   bool acked = inquiry;  // inquiries have no ACK
+  int ack_socket = 0;
   for (;;) {
     auto raw = receive(seconds_left(deadline));
     if (!raw) return raw.status();
@@ -175,23 +211,36 @@ Result<Bytes> ViscaCamera::attempt(const Bytes& packet, bool inquiry, double tim
       ++stats_.resyncs;
       continue;
     }
+    if (take_zoom_reply(*raw)) continue;  // the zoom in travel finished meanwhile
     switch (reply.kind) {
-      case visca::ReplyKind::ack: acked = true; continue;
+      case visca::ReplyKind::ack:
+        if (inquiry) continue;
+        acked = true;
+        ack_socket = reply.socket;
+        if (ack_only) return Bytes{static_cast<std::uint8_t>(reply.socket)};
+        continue;
       case visca::ReplyKind::error:
         ++stats_.device_errors;
         return visca::error_status(reply.error_code, options_.name + " [" + hex(packet) + "]");
-      case visca::ReplyKind::completion:
-        if (!acked && !reply.payload.empty()) {  // an inquiry answer that is not ours
+      case visca::ReplyKind::completion: {
+        // An inquiry answers on socket 0 and a command completes on the socket its ACK named;
+        // a command whose ACK was lost takes a completion without data.
+        const bool ours = inquiry ? reply.socket == 0
+                          : acked ? reply.socket == ack_socket
+                                  : reply.payload.empty();
+        if (!ours) {
           ++stats_.resyncs;
           continue;
         }
         return reply.payload;
+      }
       default: continue;
     }
   }
 }
 
-Result<Bytes> ViscaCamera::transact(const Bytes& packet, bool inquiry, double timeout_s) {
+Result<Bytes> ViscaCamera::transact(const Bytes& packet, bool inquiry, double timeout_s,
+                                    bool ack_only) {
   Status last;
   for (int i = 0; i <= options_.link.retries; ++i) {
     if (i > 0) ++stats_.retries;
@@ -202,7 +251,7 @@ Result<Bytes> ViscaCamera::transact(const Bytes& packet, bool inquiry, double ti
         continue;
       }
     }
-    auto r = attempt(packet, inquiry, timeout_s);
+    auto r = attempt(packet, inquiry, timeout_s, ack_only);
     if (r) {
       if (i > 0) ++stats_.recovered;
       return r;
@@ -252,15 +301,79 @@ Status ViscaCamera::move_to(double pan_rad, double tilt_rad) {
 }
 
 Status ViscaCamera::set_zoom(int zoom_position) {
+  if (Status s = start_zoom(zoom_position); !s.ok()) return s;
+  return await_zoom(options_.completion_timeout_s);
+}
+
+Status ViscaCamera::start_zoom(int zoom_position) {
   const auto& m = options_.model;
   if (zoom_position < m.zoom_min || zoom_position > m.zoom_max)
     return {StatusCode::out_of_range, options_.name + ": zoom " + std::to_string(zoom_position) +
                                           " outside [" + std::to_string(m.zoom_min) + ", " +
                                           std::to_string(m.zoom_max) + "]; not sent"};
   std::lock_guard lock(mutex_);
+  // One zoom at a time: a new target once the last one has arrived, so that each completion
+  // answers one command.
+  if (zoom_pending_) {
+    if (Status s = await_zoom_locked(options_.completion_timeout_s); !s.ok()) return s;
+  }
+  zoom_status_ = {};
   auto r = transact(visca::encode_zoom_direct(options_.address, zoom_position), false,
-                    options_.completion_timeout_s);
-  return r ? Status{} : r.status();
+                    options_.completion_timeout_s, /*ack_only=*/true);
+  if (!r) return r.status();
+  zoom_socket_ = r->empty() ? 0 : (*r)[0];
+  zoom_sequence_ = sequence_;
+  zoom_target_ = zoom_position;
+  zoom_pending_ = true;
+  return {};
+}
+
+Status ViscaCamera::await_zoom(double timeout_s) {
+  std::lock_guard lock(mutex_);
+  return await_zoom_locked(timeout_s);
+}
+
+Status ViscaCamera::await_zoom_locked(double timeout_s) {
+  const double start_s = clock_ ? clock_->now_s() : 0.0;
+  // The wall-clock bound matters only if the clock does not move (a fast clock moves with the
+  // polls below).
+  const auto wall_deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s + 1.0);
+  while (zoom_pending_) {
+    drain_unsolicited();
+    if (!zoom_pending_) break;
+    auto z = zoom_position_locked();  // its replies may bring the completion too
+    if (!zoom_pending_) break;
+    if (!z) return Status(z.status().code(), "while waiting for the zoom: " + z.status().message());
+    if (*z == zoom_target_) {  // there, its completion lost or still on its way
+      zoom_pending_ = false;
+      break;
+    }
+    const double waited_s = clock_ ? clock_->now_s() - start_s : 0.0;
+    if (waited_s >= timeout_s || std::chrono::steady_clock::now() >= wall_deadline)
+      return Status(StatusCode::timeout, options_.name + ": zoom at " + std::to_string(*z) +
+                                             ", still travelling to " +
+                                             std::to_string(zoom_target_) + " after " +
+                                             std::to_string(timeout_s) + " s");
+    if (clock_)
+      clock_->sleep_for(options_.zoom_poll_s);
+    else
+      std::this_thread::sleep_for(std::chrono::duration<double>(options_.zoom_poll_s));
+  }
+  Status s = zoom_status_;
+  zoom_status_ = {};
+  return s;
+}
+
+Result<int> ViscaCamera::zoom_position_locked() {
+  auto z =
+      transact(visca::encode_zoom_inquiry(options_.address), true, options_.link.reply_timeout_s);
+  if (!z) return z.status();
+  auto zoom = visca::decode_zoom_payload(*z);
+  if (!zoom)
+    return Status(StatusCode::protocol_error,
+                  options_.name + ": zoom inquiry answered [" + hex(*z) + "]");
+  return *zoom;
 }
 
 Result<PtzPosition> ViscaCamera::position() {
@@ -272,13 +385,8 @@ Result<PtzPosition> ViscaCamera::position() {
   if (!pos)
     return Status(StatusCode::protocol_error,
                   options_.name + ": pan/tilt inquiry answered [" + hex(*pt) + "]");
-  auto z =
-      transact(visca::encode_zoom_inquiry(options_.address), true, options_.link.reply_timeout_s);
-  if (!z) return z.status();
-  auto zoom = visca::decode_zoom_payload(*z);
-  if (!zoom)
-    return Status(StatusCode::protocol_error,
-                  options_.name + ": zoom inquiry answered [" + hex(*z) + "]");
+  auto zoom = zoom_position_locked();
+  if (!zoom) return zoom.status();
   PtzPosition p;
   p.pan_rad = pos->first * options_.model.pan_deg_per_count / kDegPerRad;
   p.tilt_rad = pos->second * options_.model.tilt_deg_per_count / kDegPerRad;

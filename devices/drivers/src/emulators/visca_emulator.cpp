@@ -97,6 +97,8 @@ std::vector<Bytes> ViscaEmulator::handle_visca(const Bytes& packet) {
   switch (cmd.kind) {
     case visca::CommandKind::if_clear: return {visca::encode_completion(a, 0)};
     case visca::CommandKind::pan_tilt_absolute: {
+      // Pan/tilt completes at once here; it takes the socket the zoom in travel does not hold.
+      const int socket = zoom_socket_ == kSocket ? kSocket + 1 : kSocket;
       if (cmd.pan_speed < 1 || cmd.pan_speed > 0x18 || cmd.tilt_speed < 1 || cmd.tilt_speed > 0x17)
         return {visca::encode_error(a, 0, visca::kSyntax)};
       if (cmd.pan_counts < m.pan_min_counts || cmd.pan_counts > m.pan_max_counts ||
@@ -105,18 +107,30 @@ std::vector<Bytes> ViscaEmulator::handle_visca(const Bytes& packet) {
       Status s = backing_->move_to(cmd.pan_counts * m.pan_deg_per_count / kDegPerRad,
                                    cmd.tilt_counts * m.tilt_deg_per_count / kDegPerRad);
       if (!s.ok())
-        return {visca::encode_ack(a, kSocket),
-                visca::encode_error(a, kSocket, visca::kNotExecutable)};
-      return {visca::encode_ack(a, kSocket), visca::encode_completion(a, kSocket)};
+        return {visca::encode_ack(a, socket),
+                visca::encode_error(a, socket, visca::kNotExecutable)};
+      return {visca::encode_ack(a, socket), visca::encode_completion(a, socket)};
     }
     case visca::CommandKind::zoom_direct: {
       if (cmd.zoom < m.zoom_min || cmd.zoom > m.zoom_max)
         return {visca::encode_error(a, kSocket, visca::kNotExecutable)};
-      Status s = backing_->set_zoom(cmd.zoom);
-      if (!s.ok())
-        return {visca::encode_ack(a, kSocket),
-                visca::encode_error(a, kSocket, visca::kNotExecutable)};
-      return {visca::encode_ack(a, kSocket), visca::encode_completion(a, kSocket)};
+      // The lens travels in the backing camera's time; the completion follows when it arrives
+      // (unsolicited(), sent with the reply to a later request). A new target while it travels
+      // re-targets it on the same socket, with one completion at the end.
+      Status s = backing_->start_zoom(cmd.zoom);
+      const int socket = zoom_socket_ != 0 ? zoom_socket_ : kSocket;
+      if (!s.ok()) {
+        zoom_socket_ = 0;
+        return {visca::encode_ack(a, socket),
+                visca::encode_error(a, socket, visca::kNotExecutable)};
+      }
+      if (backing_->await_zoom(0.0).ok()) {
+        zoom_socket_ = 0;
+        return {visca::encode_ack(a, socket), visca::encode_completion(a, socket)};
+      }
+      zoom_socket_ = socket;
+      zoom_sequence_ = request_sequence_;
+      return {visca::encode_ack(a, socket)};
     }
     case visca::CommandKind::pan_tilt_inquiry: {
       auto p = backing_->position();
@@ -155,10 +169,18 @@ std::vector<Bytes> ViscaEmulator::handle(const Bytes& request) {
   if (need_sequence_reset_)
     return {visca::encode_ip(visca::kIpControlReply, msg->sequence,
                              Bytes{0x0F, visca::kIpErrSequence})};
+  request_sequence_ = msg->sequence;
   std::vector<Bytes> out;
   for (auto& p : handle_visca(msg->payload))
     out.push_back(visca::encode_ip(visca::kIpReply, msg->sequence, p));
   return out;
+}
+
+Bytes ViscaEmulator::unsolicited() {
+  if (zoom_socket_ == 0 || !backing_->await_zoom(0.0).ok()) return {};
+  Bytes done = visca::encode_completion(address_, zoom_socket_);
+  zoom_socket_ = 0;
+  return options_.over_ip ? visca::encode_ip(visca::kIpReply, zoom_sequence_, done) : done;
 }
 
 std::vector<Bytes> ViscaEmulator::damage(std::vector<Bytes> replies, FaultKind kind) {

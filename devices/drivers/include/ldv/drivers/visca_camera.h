@@ -33,6 +33,9 @@ struct ViscaOptions {
   ViscaModel model;
   LinkOptions link;
   double completion_timeout_s = 10.0;  // real time for a move's completion message
+  // How often await_zoom() asks the zoom position while it waits for the completion (clock
+  // time: real on a real camera, device time on the emulator's fast clock).
+  double zoom_poll_s = 0.03;
 };
 
 struct ViscaInfo {
@@ -50,7 +53,12 @@ class ViscaCamera final : public PtzCamera {
   std::string name() const override { return options_.name; }
   Result<CameraFrame> grab(double timeout_s = 1.0) override;
   Status move_to(double pan_rad, double tilt_rad) override;
+  // Zoom direct: set_zoom() waits for the camera's completion message; start_zoom() returns at
+  // its ACK, and await_zoom() waits for the completion (or reads the zoom at its target, should
+  // the completion be lost), asking the zoom position every zoom_poll_s meanwhile.
   Status set_zoom(int zoom_position) override;
+  Status start_zoom(int zoom_position) override;
+  Status await_zoom(double timeout_s = 10.0) override;
   Result<PtzPosition> position() override;
   Result<PtzLimits> limits() override;
 
@@ -64,12 +72,21 @@ class ViscaCamera final : public PtzCamera {
   Status configure();
   // Sends one packet and collects the replies: commands wait for ACK then completion, inquiries
   // for the completion only. Returns the completion payload. Caller holds mutex_.
-  Result<Bytes> transact(const Bytes& packet, bool inquiry, double timeout_s);
-  Result<Bytes> attempt(const Bytes& packet, bool inquiry, double timeout_s);
+  // `ack_only`: a command returns at its ACK, its completion left to await_zoom().
+  Result<Bytes> transact(const Bytes& packet, bool inquiry, double timeout_s,
+                         bool ack_only = false);
+  Result<Bytes> attempt(const Bytes& packet, bool inquiry, double timeout_s, bool ack_only);
   Result<Bytes> receive(double timeout_s);  // one VISCA packet (IP header removed)
   Status send(const Bytes& packet, bool inquiry);
   Status reset_sequence();
   void resync();
+  // Reads what has already arrived, taking the zoom's completion from it (serial: bytes
+  // buffered; IP: datagrams queued). Anything else is stale.
+  void drain_unsolicited();
+  // Whether `packet` is the completion or error of the zoom started by start_zoom(), taken.
+  bool take_zoom_reply(const Bytes& packet);
+  Result<int> zoom_position_locked();
+  Status await_zoom_locked(double timeout_s);
 
   std::unique_ptr<Transport> transport_;
   std::unique_ptr<FrameSource> video_;
@@ -81,6 +98,13 @@ class ViscaCamera final : public PtzCamera {
   ViscaInfo info_;
   std::uint32_t sequence_ = 0;
   bool sequence_error_ = false;
+  // The zoom in travel: the socket its ACK named (0: none), its IP sequence number and target.
+  // `zoom_pending_` clears at its completion; its status is what await_zoom() returns.
+  int zoom_socket_ = 0;
+  std::uint32_t zoom_sequence_ = 0;
+  int zoom_target_ = 0;
+  bool zoom_pending_ = false;
+  Status zoom_status_;
 };
 
 }  // namespace ldv::drivers

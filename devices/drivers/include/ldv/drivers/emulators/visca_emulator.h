@@ -35,6 +35,7 @@ class ViscaEmulator final : public Emulator {
   std::vector<Bytes> handle(const Bytes& request) override;
   std::vector<Bytes> damage(std::vector<Bytes> replies, FaultKind kind) override;
   void on_silence_end() override;
+  Bytes unsolicited() override;  // the completion of a zoom that has arrived
 
  private:
   ViscaEmulator(std::shared_ptr<PtzCamera> backing, std::unique_ptr<Transport> transport,
@@ -45,6 +46,9 @@ class ViscaEmulator final : public Emulator {
   ViscaEmulatorOptions options_;
   int address_ = 1;
   bool need_sequence_reset_ = false;
+  // The zoom in travel: the socket its ACK named (0: none) and, over IP, its command's number.
+  int zoom_socket_ = 0;
+  std::uint32_t zoom_sequence_ = 0, request_sequence_ = 0;
 };
 
 }  // namespace ldv::drivers
