@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "channel_change.h"
+
 namespace ldv::control {
 
 std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Mat& frame_bgr,
@@ -17,12 +19,7 @@ std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Ma
     return out;
   cv::Mat diff;
   cv::absdiff(frame_bgr, reference_bgr, diff);
-  // A pixel changed when any channel did: a shirt can match the wall in grey but not in colour.
-  cv::Mat channels[3], changed;
-  cv::split(diff, channels);
-  cv::max(channels[0], channels[1], changed);
-  cv::max(changed, channels[2], changed);
-  cv::threshold(changed, changed, params.changed_grey_levels, 255, cv::THRESH_BINARY);
+  cv::Mat changed = changed_in_any_channel(diff, params.changed_grey_levels);
   cv::morphologyEx(changed, changed, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
   // Limbs, a shirt and trousers of one person are one region.

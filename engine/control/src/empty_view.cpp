@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "channel_change.h"
 #include "ldv/geometry/triangulation.h"
 
 namespace ldv::control {
@@ -54,11 +55,7 @@ std::vector<cv::Rect> regions_unlike_empty_view(const geom::RigExtrinsics& rig,
   cv::subtract(warped, hi, above);  // saturating: 0 where within the neighbourhood's range
   cv::subtract(lo, warped, below);
   cv::max(above, below, diff);
-  cv::Mat ch[3], changed;
-  cv::split(diff, ch);
-  cv::max(ch[0], ch[1], changed);
-  cv::max(changed, ch[2], changed);
-  cv::threshold(changed, changed, params.changed_grey_levels, 255, cv::THRESH_BINARY);
+  cv::Mat changed = changed_in_any_channel(diff, params.changed_grey_levels);
   cv::erode(valid, valid, k3);
   changed &= valid;
   cv::morphologyEx(changed, changed, cv::MORPH_OPEN, k3);
