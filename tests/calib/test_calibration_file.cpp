@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <utility>
 
 #include "ldv/calib/calibration_file.h"
 #include "ldv/calib/synthetic.h"
@@ -165,6 +167,35 @@ TEST(CalibrationFile, FuzzerRegressionInputsAreErrors) {
         << r.status().message();
   }
   EXPECT_GE(n, 2);
+}
+
+// Shapes on which OpenCV 4.6's YAML reader spins forever (each checked against it alone): a
+// second document after a first collection that ends early. Each is refused, naming the line.
+TEST(CalibrationFile, FilesOpenCvWouldHangOnAreRefusedFirst) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"%YAML:1.0\n--- a: 1\nxx--\n", "line 2: nothing may follow '---'"},
+      {"%YAML:1.0\n---\nformat: x\n...\n-x\n", "line 4: a second YAML document"},
+      {"%YAML:1.0\n---\n  format: x\nxx--\n", "line 3: the calibration must be a map"},
+      {"%YAML:1.0\n---\n{a: 1}\nxx--\n", "line 3: the calibration must be a map"},
+      {"%YAML:1.0\n---\nformat: x\n---\n-x\n", "line 4: a second YAML document"},
+  };
+  for (const auto& [text, why] : cases) {
+    const std::string p = temp_path("shape.yaml");
+    write(p, text);
+    auto r = load_calibration(p);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_EQ(r.status().code(), StatusCode::invalid_argument) << text;
+    EXPECT_NE(r.status().message().find(p + "' " + why), std::string::npos) << r.status().message();
+  }
+  // The writer's own shape still loads, with comments and blank lines around the marker.
+  const std::string p = temp_path("commented.yaml");
+  ASSERT_TRUE(save_calibration(p, sample()).ok());
+  std::ifstream in(p);
+  std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  body.insert(body.find("---"), "# a comment\n\n");
+  write(p, body);
+  auto r = load_calibration(p);
+  EXPECT_TRUE(r.ok()) << r.status().to_string();
 }
 
 TEST(CalibrationFile, MismatchedDevicesAreReported) {

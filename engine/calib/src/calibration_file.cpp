@@ -1,6 +1,7 @@
 #include "ldv/calib/calibration_file.h"
 
 #include <Eigen/Dense>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -182,24 +183,64 @@ Status save_calibration(const std::string& path, const geom::RigCalibration& c,
 }
 
 namespace {
-// OpenCV 4.6's YAML reader loops forever on some malformed "%YAML" directives (a first line of
-// "%YAML:1.0785492213e-03" hung it: fuzz_calibration_file). Calibration files begin with the
-// directive this code writes, so any other directive is refused before OpenCV sees the file.
-Status check_yaml_directive(const std::string& path) {
+// OpenCV 4.6's YAML reader loops forever on some malformed files (fuzz_calibration_file):
+//  - a "%YAML" directive other than the exact 1.x forms (a first line of "%YAML:1.0785492213e-03");
+//  - anything after the first document: when the first collection ends before the end of the
+//    file, the reader skips three characters as if they were "---" and then spins on a '-' that
+//    does not begin "---" ("--- a: 1\nxx--", "...\n-x", a root indented or in braces).
+// Calibration files are one block map whose keys start in column 0, after "%YAML:1.0" and "---"
+// (as save_calibration writes them): that map ends only at the end of the file, so the reader
+// never reaches a second document. Files of any other shape are refused before OpenCV sees them.
+constexpr std::size_t kMaxCalibrationBytes = 1 << 20;  // the files are a few kB
+constexpr std::size_t kMaxLineChars = 1000;            // within the reader's line buffer
+
+Status check_yaml_shape(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {StatusCode::io_error, "cannot open calibration file '" + path + "'"};
-  std::string first;
-  std::getline(in, first);
-  if (!first.empty() && first.back() == '\r') first.pop_back();
-  if (first.rfind("%YAML", 0) == 0 && first != "%YAML:1.0" && first != "%YAML 1.0")
-    return {StatusCode::invalid_argument, "calibration file '" + path + "': first line '" +
-                                              first.substr(0, 40) +
-                                              "' is not the directive '%YAML:1.0'"};
+  const auto refuse = [&](int line, const std::string& why) {
+    return Status(StatusCode::invalid_argument,
+                  "calibration file '" + path + "' line " + std::to_string(line) + ": " + why);
+  };
+  std::string line;
+  bool root_seen = false;
+  std::size_t bytes = 0;
+  for (int n = 1; std::getline(in, line); ++n) {
+    bytes += line.size() + 1;
+    if (bytes > kMaxCalibrationBytes)
+      return refuse(n, "the file is over " + std::to_string(kMaxCalibrationBytes) +
+                           " bytes; a calibration file is a few kB");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.size() > kMaxLineChars)
+      return refuse(n, std::to_string(line.size()) + " characters long (at most " +
+                           std::to_string(kMaxLineChars) + ")");
+    if (n == 1 && line.rfind("%YAML", 0) == 0 && line != "%YAML:1.0" && line != "%YAML 1.0")
+      return refuse(n, "'" + line.substr(0, 40) + "' is not the directive '%YAML:1.0'");
+    if (root_seen) {
+      if (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0)
+        return refuse(n, "a second YAML document ('" + line.substr(0, 3) +
+                             "') is not part of a calibration file");
+      continue;
+    }
+    const std::size_t first = line.find_first_not_of(' ');
+    if (first == std::string::npos || line[first] == '#') continue;  // blank or a comment
+    if (n == 1 && line[0] == '%') continue;                          // the directive
+    if (line.rfind("---", 0) == 0) {
+      const std::size_t rest = line.find_first_not_of(' ', 3);
+      if (rest != std::string::npos && line[rest] != '#')
+        return refuse(n, "nothing may follow '---' on its line");
+      continue;
+    }
+    const unsigned char c = static_cast<unsigned char>(line[0]);
+    if (!(std::isalnum(c) || c == '_'))
+      return refuse(n, "the calibration must be a map whose keys start in column 0 (found '" +
+                           line.substr(0, 20) + "')");
+    root_seen = true;
+  }
   return {};
 }
 
 Result<geom::RigCalibration> load_unguarded(const std::string& path, CalibrationMetadata* meta) {
-  if (Status s = check_yaml_directive(path); !s.ok()) return s;
+  if (Status s = check_yaml_shape(path); !s.ok()) return s;
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
