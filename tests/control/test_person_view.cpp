@@ -67,6 +67,18 @@ TEST(PersonView, AFragmentNotShapedLikeAPersonHasNoNearBound) {
   EXPECT_EQ(person_zone(person_view({300, 100, 70, 90}, camera(800))).near_m, 0.0);
 }
 
+TEST(PersonView, ASliverOfSomebodyHasHeadRoomAboveIt) {
+  // Shaped like a person: the zone starts a margin above the box.
+  const KeepOutZone whole = person_zone(person_view({300, 100, 90, 250}, camera(800)));
+  EXPECT_GT(whole.rect_px.y0_px, 100 - 40.0);
+  // Under 0.3 x as wide as tall: 0.3 x its height more above it, the rest as before.
+  const KeepOutZone sliver = person_zone(person_view({300, 100, 34, 250}, camera(800)));
+  const KeepOutZone like = person_zone(person_view({300, 100, 80, 250}, camera(800)));
+  EXPECT_DOUBLE_EQ(sliver.rect_px.y0_px, like.rect_px.y0_px - 0.3 * 250);
+  EXPECT_DOUBLE_EQ(sliver.rect_px.y1_px, like.rect_px.y1_px);
+  EXPECT_DOUBLE_EQ(sliver.near_m, like.near_m);
+}
+
 TEST(PersonView, BelowAPersonTheirLegsAndTheFloorAreKeptOutAtAnyNearerRange) {
   std::vector<KeepOutZone> zones;
   add_person_zones(person_view({300, 100, 60, 240}, camera(800)), zones);

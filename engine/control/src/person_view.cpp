@@ -75,6 +75,11 @@ KeepOutZone person_zone(const PersonView& p) {
   const double m = 0.25 * w + 4;
   KeepOutZone z;
   z.rect_px = {x0 - m, p.box.y - m, x0 + w + m, p.box.y + p.box.height + m};
+  // A box under 0.3 x as wide as it is tall is a sliver of somebody, the rest of them hidden or
+  // still: their head may be above it, so the zone grows upward by 0.3 x its height (ldv-bench
+  // safety, lab seed 512: the followed person 3.4 m away seen as a 34 x 252 px box, whose zone
+  // the resting beam passed 50 px above, into their head).
+  if (p.box.width < 0.3 * p.box.height) z.rect_px.y0_px -= 0.3 * p.box.height;
   // A cut box: the zone goes on past the border the person went on past (ldv-bench safety,
   // lab seed 16: a person 3 m from the rig, cut by the wide view's bottom, was 71 x 191 px in
   // the zoomed view where they truly covered 152 x 436 px).
