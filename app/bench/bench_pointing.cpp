@@ -49,15 +49,26 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * v.size())) - 1)];
 }
 
-nlohmann::json history_json(const control::PointingOutcome& out) {
+// Each iteration with where the simulator says its beam really landed (truth, for diagnosis,
+// cast at the pointing's end time, so a walking person may have moved since: `truth_spot_px`
+// is null when the spot is outside the image or occluded from the camera; `truth_distance_m`
+// is the beam's range to whatever it hit).
+nlohmann::json history_json(const control::PointingOutcome& out, const sim::Truth& truth,
+                            const sim::CameraView& view) {
   nlohmann::json h = nlohmann::json::array();
-  for (const auto& it : out.history)
+  for (const auto& it : out.history) {
+    const auto spot = truth.spot(view, it.ptu.pan_rad, it.ptu.tilt_rad);
     h.push_back({{"ptu_deg", {geom::rad_to_deg(it.ptu.pan_rad), geom::rad_to_deg(it.ptu.tilt_rad)}},
                  {"aim_range_m", it.aim_range_m},
                  {"spot_px",
                   it.spot_px ? nlohmann::json{it.spot_px->x(), it.spot_px->y()} : nlohmann::json()},
                  {"distance_m", it.distance_m ? nlohmann::json(*it.distance_m) : nlohmann::json()},
-                 {"error_px", it.error_px}});
+                 {"error_px", it.error_px},
+                 {"truth_spot_px",
+                  spot.visible ? nlohmann::json{spot.pixel.x(), spot.pixel.y()} : nlohmann::json()},
+                 {"truth_distance_m",
+                  spot.hit.hit ? nlohmann::json(spot.hit.distance_m) : nlohmann::json()}});
+  }
   return h;
 }
 
@@ -222,9 +233,9 @@ LDV_REGISTER_COMMAND(
             const auto out = use_paper ? control::point_paper(plant, calib, *clock, req)
                                        : control::point_model(plant, calib, *clock, req);
             const auto p_after = d.ptu->position();
-            const auto after = truth.spot(
-                sim::CameraView{view.pan_rad, view.tilt_rad, view.zoom_position, clock->now_s()},
-                p_after->pan_rad, p_after->tilt_rad);
+            const sim::CameraView view_now{view.pan_rad, view.tilt_rad, view.zoom_position,
+                                           clock->now_s()};
+            const auto after = truth.spot(view_now, p_after->pan_rad, p_after->tilt_rad);
             const double err = after.visible ? (after.pixel - dest).norm() : 1e9;
             MethodStats& st = use_paper ? paper : ours;
             const double tol = use_paper ? 2.0 : 1.0;
@@ -264,7 +275,7 @@ LDV_REGISTER_COMMAND(
                             {"final_error_px_truth", std::min(err, 1e3)},
                             {"device_time_s", out.device_time_s},
                             {"note", out.note},
-                            {"history", history_json(out)},
+                            {"history", history_json(out, truth, view_now)},
                             {"status", out.status.to_string()},
                             {"truth",
                              {{"surface_id", dt.surface_id},

@@ -171,8 +171,8 @@ TEST(ModelPointing, StopsOnASpotTheCallerAccepts) {
 
 // A coarse PTU (twice the D46's step: one count moves the spot ~2.7 px at 30 m, so the best pair
 // is within 1.9 px of any destination) cannot put every spot within 1 px: pointing ends on its
-// best count pair when that is within twice the tolerance and says so, and its reported error is
-// what the truth shows.
+// best count pair when that is within the tolerance plus half a pixel and says so, and its
+// reported error is what the truth shows.
 TEST(ModelPointing, EndsOnTheBestReachableCountPairOfACoarsePtu) {
   const auto rig = test::nominal_rig();
   auto clock = std::make_shared<FastClock>();
@@ -201,7 +201,7 @@ TEST(ModelPointing, EndsOnTheBestReachableCountPairOfACoarsePtu) {
       std::cout << "case " << i << ": " << out.note << ", error " << out.final_error_px << "\n";
       continue;
     }
-    EXPECT_LE(out.final_error_px, 2.0) << "case " << i << " " << out.note;
+    EXPECT_LE(out.final_error_px, 1.5) << "case " << i << " " << out.note;
     EXPECT_NEAR(out.final_error_px, truth_err, 0.5) << "case " << i << ": reported vs truth";
     if (out.note == "converged")
       ++exact;
@@ -275,6 +275,52 @@ TEST(ModelPointing, AveragesTheSpeckleBiasOfAFaintFarSpot) {
   EXPECT_GE(converged, 19);
   EXPECT_GE(checked, 1);
   EXPECT_LE(worst, 1.3);
+}
+
+// A board at 20 m in front of a far wall, and below the camera's view at 8 m a low wall that
+// blocks the beam (which leaves the mirror a metre below the camera) whenever it is aimed past
+// 27 m at the board's pixel; aimed short of 17 m it passes over the board to the far wall. The
+// first aim, at the last spot's 14 m, lands on the far wall and sends the fronto-parallel guess
+// to 100 m, where the beam is blocked: pointing must then search between the aims it saw a
+// spot at and those it lost it at, not go on looking past the lost aim.
+TEST(ModelPointing, FindsABoardWhoseFartherAimsAreBlockedOutOfView) {
+  const auto rig = test::nominal_rig();
+  auto clock = std::make_shared<FastClock>();
+  const CameraPose cam = test_camera();
+  SyntheticPlant plant(clock, rig, cam,
+                       {{100.0, -40.0, 40.0, -20.0, 20.0},  // far wall
+                        {20.0, -0.3, 0.3, 0.95, 1.35},      // the board
+                        {8.0, -3.0, 3.0, -1.0, 0.45}},      // the low wall, out of view
+                       6);
+  geom::RigCalibration calib;
+  calib.extrinsics = rig;
+  const Eigen::Vector2d dest(320, 240);
+  const auto pd = plant.seen_at(dest);
+  ASSERT_TRUE(pd.has_value());
+  ASSERT_NEAR(pd->x(), 20.0, 1e-6) << "the destination is on the board";
+  const auto low_wall_pixel = plant.seen_at({320, 470});
+  ASSERT_TRUE(low_wall_pixel.has_value());
+  ASSERT_GT(low_wall_pixel->x(), 50.0) << "the low wall is out of the camera's view";
+  plant.set_ptu(geom::point_beam_at(rig, *plant.seen_at({400, 100}))->ptu);
+  PointingRequest req;
+  req.camera = cam;
+  req.destination_px = dest;
+  req.range_guess_m = 14;
+  req.near_m = 2;
+  req.far_m = 150;
+  const auto out = point_model(plant, calib, *clock, req);
+  std::cout << out.note << " after " << out.iterations << " iterations\n";
+  for (const auto& h : out.history)
+    std::cout << "  aimed at " << h.aim_range_m
+              << " m: " << (h.spot_px ? std::to_string(h.error_px) + " px" : std::string("no spot"))
+              << "\n";
+  ASSERT_TRUE(out.converged) << out.status.to_string() << " (" << out.note << ")";
+  const auto truth = plant.true_spot_px(plant.ptu());
+  ASSERT_TRUE(truth.has_value());
+  EXPECT_LE((*truth - dest).norm(), 1.5);
+  // Half way back from the blocked aim lands on the board at once; without that (aiming on from
+  // the far wall's spot) it took 9 moves, creeping up the board from 17 m.
+  EXPECT_LE(out.iterations, 6);
 }
 
 }  // namespace

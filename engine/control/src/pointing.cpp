@@ -219,6 +219,8 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     return geom::camera_ray_in_ldv(rig, cam.intrinsics, cam.pan_rad, cam.tilt_rad, px);
   };
   double lo = req.near_m, hi = req.far_m;
+  // The distance of the spot that set each bracket end (none for the request's own ends).
+  std::optional<double> lo_distance_m, hi_distance_m;
   double range = req.range_guess_m.value_or(std::sqrt(req.near_m * req.far_m));
   range = std::clamp(range, lo, hi);
   Eigen::Vector2d aim_px = req.destination_px;  // shifted to absorb calibration error
@@ -298,11 +300,57 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   };
   const auto fused_error = [&](std::size_t k) { return (fused(k).px - req.destination_px).norm(); };
   const double reachable_px = 2.0 * opt.tolerance_px;
+  // The best count pair is taken as converged only within the tolerance plus the detection's
+  // scatter on a faint spot (half a pixel): a pair measured 1.8 px off for a 1 px tolerance is
+  // a destination no count pair reaches (PTU quantisation on the 172 m building, seed 5), to be
+  // reported as such rather than claimed.
+  const double accept_best_px = opt.tolerance_px + 0.5;
   struct ErrorSample {
-    double inv_range;  // 1 / aimed range
-    double along_px;   // signed spot error along the epipolar line (+: beyond the aim point)
+    double inv_range;   // 1 / aimed range
+    double along_px;    // signed spot error along the epipolar line (+: beyond the aim point)
+    double distance_m;  // triangulated, to tell which surface the spot was on
   };
   std::optional<ErrorSample> short_side, long_side, previous;
+  // The found spot closest to the destination so far: its aimed range, error and distance.
+  struct BestSpot {
+    double range_m;
+    double error_px;
+    double distance_m;
+  };
+  std::optional<BestSpot> best_spot;
+  // Aimed ranges whose spot the camera did not see, and the one of them near `r` (within 3 %):
+  // aiming there again would most likely lose the spot again.
+  std::vector<double> lost_ranges;
+  const auto near_lost = [&](double r) -> std::optional<double> {
+    for (const double l : lost_ranges)
+      if (std::abs(r - l) < 0.03 * l) return l;
+    return std::nullopt;
+  };
+  // Of those, the ones whose beam image stayed inside the frame all the way to the scene's far
+  // end: the far side was watched and showed no spot, so the beam was blocked or its spot hidden
+  // (not merely outside the frame). The first of them between the aimed range `from` and a
+  // proposed `to` (or within 3 % of it), taken off the list: each one diverts the search once,
+  // or aims would creep towards it (seed 5, corridor: a spot occluded at 30 m from an aim at
+  // 8.1 m, and a 23 m destination approached from 4.6 m in ever smaller steps).
+  std::vector<double> blocked_ranges;
+  const auto take_blocked_between = [&](double from, double to) -> std::optional<double> {
+    auto first = blocked_ranges.end();
+    for (auto l = blocked_ranges.begin(); l != blocked_ranges.end(); ++l) {
+      const bool between = (*l - from) * (to - *l) > 0 || std::abs(to - *l) < 0.03 * *l;
+      if (between && std::abs(*l - from) > 0.003 * from &&
+          (first == blocked_ranges.end() || std::abs(*l - from) < std::abs(*first - from)))
+        first = l;
+    }
+    if (first == blocked_ranges.end()) return std::nullopt;
+    const double l = *first;
+    blocked_ranges.erase(first);
+    return l;
+  };
+  // Two spots are taken to be on different surfaces when their distances differ by over a
+  // quarter: on a grazing corridor wall, spots a few tens of pixels apart differ by up to ~25 %.
+  const auto same_surface = [](double a_m, double b_m) {
+    return std::abs(a_m - b_m) < 0.25 * std::min(a_m, b_m);
+  };
   int last_side = 0;
   bool confirmed = false;       // the speckle check's neighbouring pair, once per destination
   int extra_moves = 0;          // PTU moves within one iteration (the faint-spot re-look)
@@ -315,14 +363,14 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
   };
   // When no count pair gets closer (PTU quantisation on a grazing wall, where one count moves the
   // spot by pixels, or a depth edge the beam reaches only short of the destination pixel): the
-  // best count pair looked at, if its mean spot is within twice the tolerance, is where the
+  // best count pair looked at, if its mean spot is within `accept_best_px`, is where the
   // pointing ends - the PTU goes back there, the outcome says "converged (best reachable count
   // pair)" with that pair's measured error. Otherwise the failure `fail` is reported.
   const auto finish_best = [&](Status fail, std::string why) {
     std::optional<std::size_t> best;
     for (std::size_t k = 0; k < looks.size(); ++k)
       if (!best || fused_error(k) < fused_error(*best)) best = k;
-    if (!best || fused_error(*best) > reachable_px) return done(std::move(fail), std::move(why));
+    if (!best || fused_error(*best) > accept_best_px) return done(std::move(fail), std::move(why));
     const std::size_t b = *best;
     if (!same_pair(looks[b].ptu, current)) {
       if (Status s = plant.move_ptu(looks[b].ptu, stop); !s.ok())
@@ -338,7 +386,7 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     const Eigen::Vector2d m = fused(b).px;
     out.spot_px = m;
     out.final_error_px = (m - req.destination_px).norm();
-    out.converged = out.final_error_px <= reachable_px && same_pair(current, looks[b].ptu);
+    out.converged = out.final_error_px <= accept_best_px && same_pair(current, looks[b].ptu);
     if (!out.converged) return done(std::move(fail), std::move(why));
     return done({}, "converged (best reachable count pair, " + why + ")");
   };
@@ -455,9 +503,23 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
     if (!obs->spot || !obs->tri) {
       // The beam landed where the camera cannot see it (occluded, off the image): try the other
       // half of the bracket.
-      if (++lost > 3)
+      if (++lost > 5)
         return finish_best({StatusCode::device_error, "laser spot lost"},
-                           "spot not found four times");
+                           "spot not found six times");
+      lost_ranges.push_back(range);
+      if (!exit_gap(hi)) blocked_ranges.push_back(range);
+      if (best_spot) {
+        // A spot was seen on the way here and this aim lost it: the beam was blocked before the
+        // scene (the lab's near objects beside the camera's view block beams aimed past a 20 m
+        // board at its edge, seed 3 and 5) or its spot is hidden behind a nearer surface. The
+        // destination is then most likely between the two aims: half way (in 1 / range) back
+        // towards the aim of the spot closest to the destination, unless that was lost before.
+        const double back = inverse_middle(best_spot->range_m, range);
+        if (!near_lost(back) && std::abs(back - best_spot->range_m) > 0.003 * back) {
+          range = back;
+          continue;
+        }
+      }
       // Where the beam leaves the image tells which side was not seen: the camera watched the
       // beam's whole image inside the frame, so a spot that is not there landed where the beam's
       // image is outside it. The side whose exit is nearer the aimed range (in 1 / range) is
@@ -609,15 +671,40 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       if (a && b && pred && (*b - *a).norm() > 1e-9)
         along = (*obs->spot - *pred).dot((*b - *a).normalized());
     }
+    const double inv_range = 1.0 / range;
+    const double error_now = (*obs->spot - req.destination_px).norm();
+    if (best_spot && error_now > 2.0 * best_spot->error_px &&
+        !same_surface(obs->tri->distance_m, best_spot->distance_m)) {
+      // The spot jumped to another surface and farther from the destination than the best spot:
+      // the aim went past an edge near the destination (seed 1, lab: a 40 m destination beside
+      // the 172 m building, aimed at 40.8 m from a spot 4 px off at 39.8 m). Its side of the
+      // aim says nothing about the destination's surface, so it neither narrows the bracket nor
+      // enters the secant; the next aim goes half way (in 1 / range) back towards the best
+      // spot's.
+      const double next = inverse_middle(best_spot->range_m, range);
+      if (std::abs(next - range) < 1e-4 * range)
+        return finish_best(
+            {StatusCode::device_error, "cannot converge: the destination is on a depth edge"},
+            "edge overshoot");
+      range = next;
+      continue;
+    }
+    if (!best_spot || error_now < best_spot->error_px)
+      best_spot = BestSpot{range, error_now, obs->tri->distance_m};
     // Bracket the destination's range: a beam aimed short of the surface lands beyond the aim
     // point (along > 0), one aimed past it lands in front.
-    const double inv_range = 1.0 / range;
     if (along > 0) {
-      lo = std::max(lo, range);
-      short_side = {inv_range, along};
+      if (range >= lo) {
+        lo = range;
+        lo_distance_m = obs->tri->distance_m;
+      }
+      short_side = {inv_range, along, obs->tri->distance_m};
     } else {
-      hi = std::min(hi, range);
-      long_side = {inv_range, along};
+      if (range <= hi) {
+        hi = range;
+        hi_distance_m = obs->tri->distance_m;
+      }
+      long_side = {inv_range, along, obs->tri->distance_m};
     }
     // Next range. First from the surface the spot landed on, taken as fronto-parallel; once two
     // ranges have been tried, by the secant (or, when they bracket the destination, Illinois
@@ -632,20 +719,46 @@ PointingOutcome point_model(PointingPlant& plant, const geom::RigCalibration& ca
       if (!(inv_root > 0)) return std::nullopt;
       return 1.0 / inv_root;
     };
+    // False position only between two ends whose spots were on the same surface as this one:
+    // the along-line error is nearly linear in 1 / range on one surface, not across an edge
+    // (seed 1, lab: between a 30 m and a 40 m surface it aimed past the 40 m one's edge). The
+    // secant on the previous sample is kept whatever its surface: checking it too broke
+    // pointing on grazing corridor walls, where consecutive spots far apart can differ by more
+    // than a quarter in distance.
+    const auto on_this_surface = [&](const std::optional<ErrorSample>& e) {
+      return e && same_surface(e->distance_m, obs->tri->distance_m);
+    };
     std::optional<double> refined;
-    if (short_side && long_side) {
+    if (on_this_surface(short_side) && on_this_surface(long_side)) {
       // Illinois: when the same end moved twice in a row, halve the other end's error so false
       // position does not stall on a curved error.
       if (along > 0 ? last_side > 0 : last_side < 0)
         (along > 0 ? long_side : short_side)->along_px *= 0.5;
       refined = root(*short_side, *long_side);
     } else if (previous) {
-      refined = root(*previous, {inv_range, along});
+      refined = root(*previous, {inv_range, along, obs->tri->distance_m});
     }
     last_side = along > 0 ? 1 : -1;
-    previous = ErrorSample{inv_range, along};
-    if (refined && *refined > lo && *refined < hi) next = *refined;
-    if (!(next > lo && next < hi)) next = inverse_middle(lo, hi);
+    previous = ErrorSample{inv_range, along, obs->tri->distance_m};
+    // A bracket end set by a spot on another surface does not bound this surface's estimate
+    // (seed 3, lab: a 20 m object in front of a 34 m wall set the far end at 32 m, and instead
+    // of the wall's fronto-parallel guesses at 34-37 m the bracket was bisected, each aim only
+    // halving the error, 205 px down to 8 px at the iteration cap).
+    const auto other_surface = [&](const std::optional<double>& d) {
+      return d && !same_surface(*d, obs->tri->distance_m);
+    };
+    const double lo_here = other_surface(lo_distance_m) ? req.near_m : lo;
+    const double hi_here = other_surface(hi_distance_m) ? req.far_m : hi;
+    if (refined && *refined > lo_here && *refined < hi_here) next = *refined;
+    if (!(next > lo_here && next < hi_here)) next = inverse_middle(lo, hi);
+    // Not where the spot was lost before, nor past an aim where the beam was blocked: half way
+    // there instead. Seed 3, lab: aimed at 14 m beside a 20 m board, the beam passed it and
+    // landed on the 172 m building, whose fronto-parallel guess went back to 172 m, where the
+    // beam had been blocked at 10 m (outside the camera's view), or past 40 m, blocked as well.
+    if (const auto l = near_lost(next))
+      next = inverse_middle(range, *l);
+    else if (const auto b = take_blocked_between(range, next))
+      next = inverse_middle(range, *b);
     const bool consistent = std::abs(next - range) < 0.003 * range;
     if (consistent) {
       // The range is right; what is left is calibration error (or PTU quantisation): shift the
