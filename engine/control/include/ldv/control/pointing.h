@@ -94,7 +94,9 @@ struct PointingOutcome {
 
 struct ModelPointingOptions {
   double tolerance_px = 1.0;
-  int max_iterations = 8;
+  // PTU moves before giving up (8 until session 12: runs on seeds 3 and 5 closing in on a
+  // destination after a few lost aims were stopped a move or two short).
+  int max_iterations = 10;
   int spot_retries = 1;  // re-grab when the spot is not found
 };
 
