@@ -7,8 +7,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ldv/control/engine.h"
 #include "ldv/control/mission.h"
 #include "ldv/control/person_view.h"
+#include "ldv/geometry/pointing.h"
+#include "ldv/geometry/triangulation.h"
 #include "ldv/sim/scene.h"
 #include "ldv/sim/sim_camera.h"
 #include "ldv/sim/sim_devices.h"
@@ -74,6 +77,80 @@ TEST(MissionSim, ReachesListeningWithoutEverMeasuringOnThePerson) {
   EXPECT_NEAR(at->pan_rad, chosen.ptu.pan_rad, 1e-6);
   EXPECT_NEAR(at->tilt_rad, chosen.ptu.tilt_rad, 1e-6);
   EXPECT_EQ(d.ldv->focus_step().value_or(-1), chosen.focus_step.value_or(-2));
+}
+
+// The beam is lit only where something needs it: not while the new view is segmented (it
+// still rests where the last selection left it), not between candidates (a refused move leaves
+// it where the last one ended), and again on the chosen surface for listening.
+TEST(MissionSim, TheLaserIsDarkBetweenCandidatesAndLitForListening) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  ASSERT_TRUE(d.complete());
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  MissionOptions o;
+  o.duration_s = 12;
+  o.max_listen_s = 0.3;
+  int testing = 0, listening = 0;
+  MissionHooks hooks;
+  hooks.on_phase = [&](const std::string& phase) {
+    const auto lit = d.ldv->laser_on();
+    ASSERT_TRUE(lit.ok());
+    if (phase.rfind("testing", 0) == 0) {
+      ++testing;
+      EXPECT_FALSE(*lit) << "lit at the start of " << phase;
+    } else if (phase == "listening") {
+      ++listening;
+      EXPECT_TRUE(*lit) << "dark while listening";
+    }
+  };
+  const MissionReport r = run_mission(d, calib, o, hooks);
+  ASSERT_TRUE(r.status.ok()) << r.status.to_string();
+  EXPECT_GE(testing, 2);
+  EXPECT_GE(listening, 1);
+}
+
+// A spot search leaves the laser as its caller asked: on (the operator's pointing ends on a lit
+// spot) or off (the mission lights it once its pointing has converged), whether it found the spot
+// or not.
+TEST(MissionSim, ASpotSearchLeavesTheLaserAsAsked) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  ASSERT_TRUE(d.complete());
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  const SafetyInterlock interlock(calib.extrinsics);
+  DevicePlant plant(d, interlock, 0.5, calib.focus);
+  // The beam aimed through the middle pixel's ray 20 m out: it goes on to the corridor's end,
+  // 28 m away, whose spot images on the segment.
+  const auto cam = d.camera->position();
+  ASSERT_TRUE(cam.ok());
+  const geom::Intrinsics& k = calib.intrinsics.at(cam->zoom_position);
+  const geom::Ray3 middle =
+      geom::camera_ray_in_ldv(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, {k.cx_px, k.cy_px});
+  const auto aim = geom::point_beam_at(calib.extrinsics, middle.origin + 20.0 * middle.direction);
+  ASSERT_TRUE(aim.has_value());
+  ASSERT_TRUE(plant.move_ptu(aim->ptu, {}).ok());
+  const geom::EpipolarSegment along_beam =
+      geom::epipolar_segment(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, aim->ptu.pan_rad,
+                             aim->ptu.tilt_rad, 1.0, 200.0, 64);
+  int found = 0, missed = 0;
+  for (const bool lit : {true, false}) {
+    plant.set_lit_after_search(lit);
+    // Focused for the spot's range, it is found; at the far end of the focus travel it is too
+    // blurred to be.
+    for (const bool focused : {true, false}) {
+      if (focused)
+        plant.expect_spot_at_range(27.0);
+      else
+        ASSERT_TRUE(d.ldv->set_focus_step(0).ok());
+      ASSERT_TRUE(d.ldv->set_laser(!lit).ok());
+      (plant.find_spot(along_beam, {}).ok() ? found : missed)++;
+      EXPECT_EQ(d.ldv->laser_on().value_or(!lit), lit) << (lit ? "asked lit" : "asked dark");
+    }
+  }
+  EXPECT_GT(found, 0);
+  EXPECT_GT(missed, 0);
 }
 
 // The wide watch widens the view until the beam's path from 3.5 m on images inside it: a crosser

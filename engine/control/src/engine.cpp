@@ -62,22 +62,38 @@ Result<geom::PanTilt> DevicePlant::ptu_position() {
 
 Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& search,
                                                std::stop_token stop) {
+  bool lit = false;
+  Result<Eigen::Vector2d> spot = search_spot(search, stop, lit);
+  if (!devices_.ldv || lit == lit_after_search_) return spot;
+  // A failed command here fails the search too: the beam's state is then unknown.
+  if (Status s = devices_.ldv->set_laser(lit_after_search_); !s.ok() && spot) return s;
+  return spot;
+}
+
+Result<Eigen::Vector2d> DevicePlant::search_spot(const geom::EpipolarSegment& search,
+                                                 std::stop_token stop, bool& lit) {
 #ifdef LDV_CONTROL_HAS_VISION
   if (!devices_.camera || !devices_.ldv) return Status(StatusCode::disconnected, "no camera/LDV");
   if (stop.stop_requested()) return Status(StatusCode::cancelled, "cancelled");
   apply_pending_focus();
-  // Laser off, laser on, laser off again, one frame each (then the laser back on): the laser is
-  // in the middle frame only, while a person walking through the band changes between the two
-  // laser-off frames too (vision::detect_spot_difference3). One frame period more than an
-  // off/on pair.
-  if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+  // `lit` follows the commands sent (a failed one leaves it unknown: taken as lit, so that the
+  // caller's final command is sent).
+  const auto laser = [&](bool on) {
+    lit = true;
+    Status s = devices_.ldv->set_laser(on);
+    if (s.ok()) lit = on;
+    return s;
+  };
+  // Laser off, laser on, laser off again, one frame each: the laser is in the middle frame
+  // only, while a person walking through the band changes between the two laser-off frames too
+  // (vision::detect_spot_difference3). One frame period more than an off/on pair.
+  if (Status s = laser(false); !s.ok()) return s;
   auto off = devices_.camera->grab();
-  if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
+  if (Status s = laser(true); !s.ok()) return s;
   if (!off) return off.status();
   auto on = devices_.camera->grab();
-  if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+  if (Status s = laser(false); !s.ok()) return s;
   auto off_after = devices_.camera->grab();
-  if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
   if (!on) return on.status();
   if (!off_after) return off_after.status();
   last_on_ = on->image_bgr;
@@ -110,16 +126,16 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
     off->image_bgr.convertTo(sum_before, CV_32FC3);
     off_after->image_bgr.convertTo(sum_after, CV_32FC3);
     cv::Mat last_off = off_after->image_bgr;
-    // One more laser on/off pair of the alternation, added to the sums (the laser is on again
-    // when it starts: turned back on after the last laser-off frame). A laser command's failure
-    // is returned; `grabbed` is false when either frame could not be grabbed (nothing added).
+    // One more laser on/off pair of the alternation, added to the sums (it starts after a
+    // laser-off frame). A laser command's failure is returned; `grabbed` is false when either
+    // frame could not be grabbed (nothing added).
     bool grabbed = false;
     const auto accumulate_pair = [&]() -> Status {
       grabbed = false;
+      if (Status s = laser(true); !s.ok()) return s;
       auto on_i = devices_.camera->grab();
-      if (Status s = devices_.ldv->set_laser(false); !s.ok()) return s;
+      if (Status s = laser(false); !s.ok()) return s;
       auto off_i = devices_.camera->grab();
-      if (Status s = devices_.ldv->set_laser(true); !s.ok()) return s;
       if (!off_i || !on_i) return {};
       cv::accumulate(on_i->image_bgr, sum_on);
       cv::accumulate(last_off, sum_before);
@@ -161,6 +177,7 @@ Result<Eigen::Vector2d> DevicePlant::find_spot(const geom::EpipolarSegment& sear
 #else
   (void)search;
   (void)stop;
+  lit = lit_after_search_;  // nothing was sent: nothing to restore
   return Status(StatusCode::not_supported, "built without ldv_vision: no spot detector");
 #endif
 }

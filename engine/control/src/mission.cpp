@@ -138,6 +138,10 @@ class Mission {
         plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus),
         watch_(d, interlock_, o.watch) {
     for (const KeepOutZone& z : o.no_go_zones) interlock_.add_no_go(z);
+    // The pointing's moves and the time between its looks need no beam: it is lit in the spot
+    // searches' laser-on frames, then from the end of a candidate's pointing to the end of its
+    // reads, and while listening.
+    plant_.set_lit_after_search(false);
   }
 
   MissionReport run() {
@@ -308,16 +312,17 @@ class Mission {
     return zones;
   }
 
-  // The laser comes on only where the beam is clear of every zone; otherwise it stays off and the
-  // first (blanked) PTU move of the pointing and its spot search bring it on at a safe pose.
-  void laser_on_if_clear() {
+  // The laser comes on only where the beam is clear of every zone and the watch holds it clear;
+  // otherwise it stays off. Returns whether it is on.
+  bool laser_on_if_clear() {
     auto at = d_.ptu->position();
     if (at) watch_.set_beam(*at);
-    if (at && interlock_.check_pose(*at).ok()) {
-      (void)d_.ldv->set_laser(true);
-      return;
-    }
+    watch_.tick();
+    if (at && !watch_.beam_blocked() && interlock_.check_pose(*at).ok() &&
+        d_.ldv->set_laser(true).ok())
+      return true;
     log("info", "laser stays off: the resting beam crosses a keep-out zone");
+    return false;
   }
 
   PointingOutcome point(const Eigen::Vector2d& dest, const CameraPose& cam,
@@ -405,6 +410,11 @@ class Mission {
                 (p.spot && p.final_error_px >= 0 && p.final_error_px <= o_.pointing_accept_px);
     if (!c.pointed || !p.spot) {
       c.note = "pointing: " + p.note + " (" + p.status.to_string() + ")";
+      c.time_spent_s = now() - t0;
+      return;
+    }
+    if (!laser_on_if_clear()) {
+      c.note = "pointed, but somebody is at the beam: laser stays off";
       c.time_spent_s = now() - t0;
       return;
     }
@@ -519,7 +529,12 @@ class Mission {
       watch_.start(*frame, person.camera, people);
       if (o_.watch_standing) watch_standing(*frame, person.camera);
     }
-    laser_on_if_clear();
+    // The laser stays off here: the beam still rests where the last selection left it, which
+    // nothing needs lit. The first candidate's spot search lights it at a pose the interlock has
+    // just passed (ldv-bench safety --wide-watch, seed 898: lit at the old surface's pose for the
+    // new selection, it stood there while the first candidate was refused, and the followed
+    // person, 4 m from the rig, walked into it).
+    if (auto at = d_.ptu->position(); at) watch_.set_beam(*at);
     if (!frame) return frame.status();
     const vision::Segmentation seg = vision::segment_fast(*frame);
     if (h_.on_regions) h_.on_regions(to_regions(seg));
@@ -557,6 +572,8 @@ class Mission {
                       std::to_string(int(c.aim_px.y())) + "): level " +
                       std::to_string(c.mean_level) + ", " + c.note);
       if (h_.on_selection) h_.on_selection(sel);
+      // Dark until the next spot search or the return: a refused move leaves the beam here.
+      (void)d_.ldv->set_laser(false);
     }
     // The measured candidates, best first.
     std::vector<std::size_t> measured;
@@ -603,6 +620,7 @@ class Mission {
       sel.chosen = int(measured[k]);
     }
     if (!back.ok()) return back;
+    laser_on_if_clear();
     step("return", t);
     sel.listening_s = now();
     if (h_.on_selection) h_.on_selection(sel);

@@ -62,6 +62,10 @@ class DevicePlant final : public PointingPlant {
   const cv::Mat& last_frame() const { return last_on_; }
   // A newly loaded calibration's focus law (the calibration wizard's Load).
   void set_focus_law(std::optional<geom::FocusLaw> law) { focus_law_ = law; }
+  // Whether a spot search leaves the laser on (the default: the operator's pointing ends on a
+  // lit spot) or off, for a caller that lights it itself once the pointing has converged, so
+  // that the beam is dark during the pointing's moves and between its looks.
+  void set_lit_after_search(bool lit) { lit_after_search_ = lit; }
 
  private:
   DeviceSet devices_;
@@ -72,8 +76,12 @@ class DevicePlant final : public PointingPlant {
   std::optional<int> pending_focus_step_;
   PtuSpeeds speeds_;  // this plant is the PTU's only mover
   cv::Mat last_on_;
+  bool lit_after_search_ = true;
 
   void apply_pending_focus();
+  // The search itself; `lit` tells whether it left the laser on.
+  Result<Eigen::Vector2d> search_spot(const geom::EpipolarSegment& search, std::stop_token stop,
+                                      bool& lit);
 };
 
 class Engine {
