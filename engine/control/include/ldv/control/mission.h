@@ -9,7 +9,10 @@
 //      when they move too far from the chosen surface.
 // The beam never crosses the person: their box (with a margin) is a keep-out zone of the safety
 // interlock for every PTU move, and while candidates are tested and while listening the still
-// view is watched for anyone walking towards the beam (BeamWatch). Only device calls are used (no
+// view is watched for anyone walking towards the beam (BeamWatch). The laser is lit only where
+// something needs it: in the spot searches' laser-on frames, from the end of a candidate's
+// pointing to the end of its reads, and while listening; it is dark during the pointing's moves,
+// between candidates and while a new view is segmented. Only device calls are used (no
 // simulator truth); device time is spent through the devices and the shared clock, so a headless
 // mission in fast time measures the real sequence's duration.
 #include <Eigen/Core>
