@@ -70,6 +70,22 @@ TEST(ChangedRegions, HeadRoomReachesUpByAFractionOfTheRegion) {
   EXPECT_DOUBLE_EQ(roomy.far_m, plain.far_m);
 }
 
+TEST(ChangedRegions, ARegionCutByASideGoesOnPastItAndUp) {
+  const KeepOutZone inside = zone_for_changed_region({300, 150, 40, 120}, camera());
+  const KeepOutZone left = zone_for_changed_region({0, 150, 40, 120}, camera());
+  const int width = camera().intrinsics.width_px;
+  const KeepOutZone right = zone_for_changed_region({width - 40, 150, 40, 120}, camera());
+  EXPECT_GT(inside.rect_px.x0_px, -100.0);
+  EXPECT_LT(left.rect_px.x0_px, -1e4);
+  EXPECT_LT(left.rect_px.y0_px, -1e4);
+  EXPECT_DOUBLE_EQ(left.rect_px.x1_px, 40 + (0.25 * 120 + 4));
+  EXPECT_GT(right.rect_px.x1_px, width + 1e4);
+  EXPECT_LT(right.rect_px.y0_px, -1e4);
+  // Down, the zone ends where the region does; in range, as any region of that height.
+  EXPECT_DOUBLE_EQ(left.rect_px.y1_px, inside.rect_px.y1_px);
+  EXPECT_DOUBLE_EQ(left.far_m, inside.far_m);
+}
+
 class BeamWatchTest : public ::testing::Test {
  protected:
   geom::RigExtrinsics rig = test::nominal_rig();

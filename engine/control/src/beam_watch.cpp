@@ -47,6 +47,16 @@ KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camer
   KeepOutZone z;
   z.rect_px = {box.x - mx, box.y - my - up, box.x + box.width + mx, box.y + box.height + my};
   z.camera = camera;
+  // A region cut by the left or right border belongs to somebody who goes on beyond it, whose
+  // upper body may lie all outside the view there: the zone goes on past that border and upwards
+  // (ldv-bench safety, lab seed 128: the followed person 3.5 m from the rig at the wide view's
+  // left border was seen from y = 170 px down, and the spot searches of a candidate flashed the
+  // beam onto them 46 px beyond the border, at y = 18 px).
+  constexpr double kBeyond = 1e5;
+  const bool cut_left = box.x <= 0, cut_right = box.br().x >= camera.intrinsics.width_px;
+  if (cut_left) z.rect_px.x0_px = -kBeyond;
+  if (cut_right) z.rect_px.x1_px = kBeyond;
+  if (cut_left || cut_right) z.rect_px.y0_px = -kBeyond;
   z.far_m = params.tallest_m * camera.intrinsics.fy_px / std::max(4, box.height);
   z.near_m = 0;  // part of a person may be all the camera sees: no near bound
   z.label = "moving";

@@ -57,7 +57,8 @@ std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Ma
 // head_fraction of its height above it: what changed of a person may be their clothes only, a
 // head and hair the colour of the wall behind staying out of the region (ldv-bench safety, seed
 // 25: a crosser 4.5 m from the rig was seen from the chest down, and the beam, imaged 35 px above
-// the region, hit their head).
+// the region, hit their head). A region cut by the image's left or right border keeps out
+// everything beyond that border and above it (the rest of somebody there is out of view).
 KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camera,
                                     const BeamWatchParams& params = {}, bool head_room = false);
 
