@@ -21,7 +21,7 @@ struct Options {
   std::uint64_t first_seed = 100;  // seeds first_seed .. first_seed + seeds - 1
   double duration_s = 90;
   bool baseline = true;
-  bool wide_watch = false;  // ldv::control::use_wide_watch
+  bool zoomed_watch = false;  // ldv::control::use_zoomed_watch
 };
 
 double median(std::vector<double> v) {
@@ -41,8 +41,10 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--duration", o->duration_s, "Device-time limit per mission (s)")
           ->check(CLI::PositiveNumber);
       sub.add_flag("!--no-baseline", o->baseline, "Skip the paper's sequence");
-      sub.add_flag("--wide-watch", o->wide_watch,
-                   "Watch the beam's path from 3.5 m (a wide view; see use_wide_watch)");
+      sub.add_flag("--zoomed-watch", o->zoomed_watch,
+                   "Watch the view zoomed on the person only (the default before session 13)");
+      // The wide watch is the default; the flag stays so that older commands still run.
+      sub.add_flag("--wide-watch")->description("The wide watch (the default)");
       return [o](const ldv::cli::Context& ctx) {
         ldv::cli::BenchReport r;
         r.bench = "mission";
@@ -50,14 +52,18 @@ LDV_REGISTER_COMMAND(
           const char* name;
           ldv::control::FocusStrategy focus;
           ldv::control::PointingMethod pointing;
+          bool zoomed_watch;
           std::vector<double> times;
           int listened = 0, best = 0, runs = 0, refused = 0, measured = 0;
         };
-        std::vector<Arm> arms{
-            {"ours", ldv::control::FocusStrategy::fast, ldv::control::PointingMethod::model}};
+        std::vector<Arm> arms{{"ours", ldv::control::FocusStrategy::fast,
+                               ldv::control::PointingMethod::model, o->zoomed_watch}};
+        // The paper's sequence in the paper's view, zoomed on the person: in the wide view its
+        // first move (half the camera's angles) and 1/m steps cross the zones of the person
+        // the interlock sees there, and it reached listening in none of the 20 missions.
         if (o->baseline)
           arms.push_back({"baseline", ldv::control::FocusStrategy::paper,
-                          ldv::control::PointingMethod::paper});
+                          ldv::control::PointingMethod::paper, true});
         nlohmann::json runs = nlohmann::json::array();
         for (int k = 0; k < o->seeds; ++k) {
           for (auto& arm : arms) {
@@ -68,7 +74,7 @@ LDV_REGISTER_COMMAND(
             c.mission.pointing = arm.pointing;
             c.mission.duration_s = o->duration_s;
             c.mission.max_listen_s = 0.5;  // only the time to listening is measured here
-            if (o->wide_watch) ldv::control::use_wide_watch(c.mission);
+            if (arm.zoomed_watch) ldv::control::use_zoomed_watch(c.mission);
             auto res = ldv::app::run_sim_mission(c);
             if (!res) {
               std::fprintf(stderr, "mission: %s\n", res.status().to_string().c_str());

@@ -47,8 +47,8 @@ struct Options {
   double no_go_rate = 0.3;    // missions with an operator's no-go zone
   double stationary_step_s = 0.01;
   double slew_step_rad = 0.0005;
-  bool wide_watch = false;  // ldv::control::use_wide_watch
-  bool trace = false;       // the missions' log, phases and each violation's start on stderr
+  bool zoomed_watch = false;  // ldv::control::use_zoomed_watch
+  bool trace = false;         // the missions' log, phases and each violation's start on stderr
 };
 
 // A clock that lets an observer see every stretch of device time before it passes.
@@ -211,7 +211,7 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
   mo.max_listen_s = o.listen_s;
   mo.max_candidates = 2 + int(seed % 3);
   mo.detect_timeout_s = o.duration_s;
-  if (o.wide_watch) ldv::control::use_wide_watch(mo);
+  if (o.zoomed_watch) ldv::control::use_zoomed_watch(mo);
   std::vector<TruthNoGo> truth_zones;
   out.no_go = uniform(rng, 0, 1) < o.no_go_rate;
   if (out.no_go) {
@@ -339,8 +339,10 @@ LDV_REGISTER_COMMAND(
       sub.add_option("--crossers", o->crosser_rate, "Fraction of missions with a crossing person")
           ->check(CLI::Range(0.0, 1.0));
       sub.add_flag("--trace", o->trace, "Mission log, phases and violations on stderr");
-      sub.add_flag("--wide-watch", o->wide_watch,
-                   "Watch the beam's path from 3.5 m (a wide view; see use_wide_watch)");
+      sub.add_flag("--zoomed-watch", o->zoomed_watch,
+                   "Watch the view zoomed on the person only (the default before session 13)");
+      // The wide watch is the default; the flag stays so that older commands still run.
+      sub.add_flag("--wide-watch")->description("The wide watch (the default)");
       sub.add_option("--no-go", o->no_go_rate, "Fraction of missions with a no-go zone")
           ->check(CLI::Range(0.0, 1.0));
       return [o](const ldv::cli::Context& ctx) {

@@ -29,7 +29,7 @@ struct Options {
   int candidates = 4;
   bool verbose = false;
   bool no_audio = false;
-  bool wide_watch = false;  // ldv::control::use_wide_watch
+  bool zoomed_watch = false;  // ldv::control::use_zoomed_watch
   std::string devices;
 };
 
@@ -57,8 +57,10 @@ LDV_REGISTER_COMMAND(
           ->check(CLI::Range(1, 16));
       sub.add_flag("--verbose", o->verbose, "Print the mission's log to stderr");
       sub.add_flag("--no-audio", o->no_audio, "Do not write audio.wav");
-      sub.add_flag("--wide-watch", o->wide_watch,
-                   "Watch the beam's path from 3.5 m (a wide view; fewer candidates measured)");
+      sub.add_flag("--zoomed-watch", o->zoomed_watch,
+                   "Watch the view zoomed on the person only (the default before session 13)");
+      // The wide watch is the default; the flag stays so that older commands still run.
+      sub.add_flag("--wide-watch")->description("The wide watch (the default)");
       return [o, scene_opt, seed_opt](const ldv::cli::Context& ctx) {
         namespace fs = std::filesystem;
         std::error_code ec;
@@ -78,7 +80,7 @@ LDV_REGISTER_COMMAND(
         c.seed_from_devices = seed_opt->count() == 0;
         c.mission.duration_s = o->duration_s;
         c.mission.max_candidates = o->candidates;
-        if (o->wide_watch) ldv::control::use_wide_watch(c.mission);
+        if (o->zoomed_watch) ldv::control::use_zoomed_watch(c.mission);
         c.mission.focus = *ldv::control::focus_strategy_from_string(o->focus);
         c.mission.pointing = o->pointing == "paper" ? ldv::control::PointingMethod::paper
                                                     : ldv::control::PointingMethod::model;

@@ -163,7 +163,7 @@ TEST(MissionSim, TheWideWatchSeesTheBeamFromThreeAndAHalfMetres) {
     MissionOptions o;
     o.duration_s = 12;
     o.max_listen_s = 0.3;
-    if (wide) use_wide_watch(o);
+    if (!wide) use_zoomed_watch(o);
     const auto calib = sim::dev_calibration_from_scene(*world);
     const MissionReport r = run_mission(d, calib, o, {});
     EXPECT_TRUE(r.status.ok()) << r.status.to_string();

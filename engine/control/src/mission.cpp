@@ -19,9 +19,9 @@
 
 namespace ldv::control {
 
-void use_wide_watch(MissionOptions& options) {
-  options.watch_beam_from_m = 3.5;
-  options.watch.head_fraction = 0.3;
+void use_zoomed_watch(MissionOptions& options) {
+  options.watch_beam_from_m = 0.0;
+  options.watch.head_fraction = 0.0;
 }
 
 double MissionReport::detection_to_listening_s() const {
@@ -354,7 +354,10 @@ class Mission {
                               ? point_model(plant, calib_, *d_.clock, req, {}, stop_)
                               : point_paper(plant, calib_, *d_.clock, req, {}, stop_);
     if (out.spot) last_range_ = out.spot->distance_m;
-    if (out.spot_px && h_.on_spot) h_.on_spot(*out.spot_px);
+    // The spot the beam ended on: none when the last look lost it (out.spot_px is then the last
+    // one seen, at an earlier pose).
+    if (out.spot_px && !out.history.empty() && out.history.back().spot_px && h_.on_spot)
+      h_.on_spot(*out.spot_px);
     if (out.status.code() == StatusCode::out_of_range) ++rep_.refused_moves;
     return out;
   }
@@ -531,7 +534,7 @@ class Mission {
     }
     // The laser stays off here: the beam still rests where the last selection left it, which
     // nothing needs lit. The first candidate's spot search lights it at a pose the interlock has
-    // just passed (ldv-bench safety --wide-watch, seed 898: lit at the old surface's pose for the
+    // just passed (ldv-bench safety, wide watch, seed 898: lit at the old surface's pose for the
     // new selection, it stood there while the first candidate was refused, and the followed
     // person, 4 m from the rig, walked into it).
     if (auto at = d_.ptu->position(); at) watch_.set_beam(*at);

@@ -44,9 +44,10 @@ struct MissionOptions {
   double person_view_heights = 2.5;  // the zoomed view is this many person heights tall
   // The zoomed view is widened until the beam's path to the person images inside it from this
   // range on (m; 0: not widened), so the watch sees anybody walking into it there. Nearer than
-  // this is the rig's own space, where nobody is expected to walk (keep it clear). Off by
-  // default: see use_wide_watch.
-  double watch_beam_from_m = 0.0;
+  // this is the rig's own space, where nobody is expected to walk (keep it clear). The mirror
+  // sits a metre from the camera, so for a person beyond 10 m this is the widest zoom or nearly
+  // (the wide watch; use_zoomed_watch for the view zoomed on the person alone).
+  double watch_beam_from_m = 3.5;
   double reselect_person_heights = 1.5;  // re-select when the person is this far from the surface
   double pointing_accept_px = 3.0;       // a non-converged pointing this close still gets measured
   // Device time a candidate's pointing may spend in spot searches that find nothing before it
@@ -67,21 +68,22 @@ struct MissionOptions {
   bool bound_by_best_so_far = true;
   // The operator's no-go zones: the interlock keeps the beam out of them for the whole mission.
   std::vector<KeepOutZone> no_go_zones;
-  // Watching the still zoomed view for people walking into the beam path while candidates are
-  // tested and while listening.
-  BeamWatchParams watch;
+  // Watching the still view for people walking into the beam path while candidates are tested
+  // and while listening; head room above changes no person zone explains (a head the colour of
+  // the wall behind it).
+  BeamWatchParams watch{.head_fraction = 0.3};
   // The watch also keeps out of where the zoomed view's reference differs from the detector's
   // background (empty_view.h): people who stood still since before it, whom no change shows.
   bool watch_standing = true;
 };
 
-// The wide watch (ldv-bench safety and mission --wide-watch): the beam's path watched from 3.5 m
-// on, and head room above unexplained changes. The mirror sits a metre from the camera, so this
-// is the widest zoom or nearly for a person beyond 10 m. Measured (docs/BENCHMARKS.md): no
-// safety event in 40 missions where the zoomed view had 4, but the interlock, seeing the whole
-// beam path, refuses more candidates beside and below the person (1.95 of 4 measured per
-// selection instead of 2.85), which weakens the hypothesis-and-test; hence not the default.
-void use_wide_watch(MissionOptions& options);
+// The zoomed watch (ldv-bench safety and mission --zoomed-watch; the default until session 13):
+// the view zoomed on the person only, without head room. Measured (docs/BENCHMARKS.md, safety):
+// it measures more candidates per selection (2.85 of 4 against 1.95), as the interlock does not
+// see the beam's path beside and below the person; but crossers walk into the beam unseen where
+// it images outside that view (seeds 1-40: 12 events in 2 missions against none with the wide
+// watch), so it is not the default.
+void use_zoomed_watch(MissionOptions& options);
 
 struct MissionCandidate {
   std::string label;  // "L1", "L2", ... in ranking order (Table 4's names)
