@@ -87,13 +87,22 @@ Result<Eigen::Vector2d> DevicePlant::search_spot(const geom::EpipolarSegment& se
   // Laser off, laser on, laser off again, one frame each: the laser is in the middle frame
   // only, while a person walking through the band changes between the two laser-off frames too
   // (vision::detect_spot_difference3). One frame period more than an off/on pair.
+  // Each laser-off frame goes to the caller's check (the mission's beam watch): the one before
+  // the first laser-on frame is a look at the new pose before it is lit, and a long search
+  // alternates for a second and more, in which people walk.
+  const auto clear_in = [&](const Result<CameraFrame>& frame) -> Status {
+    if (!dark_frame_check_ || !frame || dark_frame_check_(frame->image_bgr)) return {};
+    return {StatusCode::out_of_range, "beam watch: somebody is at the beam; spot search stopped"};
+  };
   if (Status s = laser(false); !s.ok()) return s;
   auto off = devices_.camera->grab();
+  if (Status s = clear_in(off); !s.ok()) return s;
   if (Status s = laser(true); !s.ok()) return s;
   if (!off) return off.status();
   auto on = devices_.camera->grab();
   if (Status s = laser(false); !s.ok()) return s;
   auto off_after = devices_.camera->grab();
+  if (Status s = clear_in(off_after); !s.ok()) return s;
   if (!on) return on.status();
   if (!off_after) return off_after.status();
   last_on_ = on->image_bgr;
@@ -136,6 +145,7 @@ Result<Eigen::Vector2d> DevicePlant::search_spot(const geom::EpipolarSegment& se
       auto on_i = devices_.camera->grab();
       if (Status s = laser(false); !s.ok()) return s;
       auto off_i = devices_.camera->grab();
+      if (Status s = clear_in(off_i); !s.ok()) return s;
       if (!off_i || !on_i) return {};
       cv::accumulate(on_i->image_bgr, sum_on);
       cv::accumulate(last_off, sum_before);

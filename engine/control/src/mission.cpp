@@ -142,6 +142,12 @@ class Mission {
     // searches' laser-on frames, then from the end of a candidate's pointing to the end of its
     // reads, and while listening.
     plant_.set_lit_after_search(false);
+    // Every laser-off frame of a spot search is a look of the watch (ldv-bench safety, seed 383:
+    // a crosser walked into the resting beam a second into a long search, unseen until its end).
+    plant_.set_dark_frame_check([this](const cv::Mat& frame) {
+      watch_.look(frame);
+      return !watch_.beam_blocked();
+    });
   }
 
   MissionReport run() {

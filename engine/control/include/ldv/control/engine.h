@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -66,6 +67,11 @@ class DevicePlant final : public PointingPlant {
   // lit spot) or off, for a caller that lights it itself once the pointing has converged, so
   // that the beam is dark during the pointing's moves and between its looks.
   void set_lit_after_search(bool lit) { lit_after_search_ = lit; }
+  // Called with each laser-off frame of a spot search; when it returns false (somebody is at the
+  // beam) the search stops there with the laser off and says so (out_of_range).
+  void set_dark_frame_check(std::function<bool(const cv::Mat& frame_bgr)> check) {
+    dark_frame_check_ = std::move(check);
+  }
 
  private:
   DeviceSet devices_;
@@ -77,6 +83,7 @@ class DevicePlant final : public PointingPlant {
   PtuSpeeds speeds_;  // this plant is the PTU's only mover
   cv::Mat last_on_;
   bool lit_after_search_ = true;
+  std::function<bool(const cv::Mat&)> dark_frame_check_;
 
   void apply_pending_focus();
   // The search itself; `lit` tells whether it left the laser on.
