@@ -153,6 +153,37 @@ TEST(MissionSim, ASpotSearchLeavesTheLaserAsAsked) {
   EXPECT_GT(missed, 0);
 }
 
+// The check sees the laser-off frame before the first laser-on one; when it says somebody is at
+// the beam, the search stops there, dark, and says so.
+TEST(MissionSim, ASpotSearchStopsDarkWhenItsDarkFrameCheckSaysSo) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  ASSERT_TRUE(d.complete());
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  const SafetyInterlock interlock(calib.extrinsics);
+  DevicePlant plant(d, interlock, 0.5, calib.focus);
+  plant.set_lit_after_search(false);
+  ASSERT_TRUE(d.ldv->set_laser(false).ok());
+  int checks = 0;
+  bool lit_at_first_check = true;
+  plant.set_dark_frame_check([&](const cv::Mat& frame) {
+    if (checks++ == 0) lit_at_first_check = d.ldv->laser_on().value_or(true);
+    EXPECT_FALSE(frame.empty());
+    return false;
+  });
+  const auto commands = d.ldv->commands_sent();
+  const auto spot =
+      plant.find_spot({{Eigen::Vector2d(300, 200), Eigen::Vector2d(340, 200)}, {}}, {});
+  const auto sent = d.ldv->commands_sent() - commands;
+  EXPECT_EQ(spot.status().code(), StatusCode::out_of_range);
+  EXPECT_EQ(checks, 1);
+  EXPECT_FALSE(lit_at_first_check);
+  EXPECT_FALSE(d.ldv->laser_on().value_or(true));
+  // The laser-off command and the check's query: no laser-on command was sent.
+  EXPECT_LE(sent, 2u);
+}
+
 // The wide watch widens the view until the beam's path from 3.5 m on images inside it: a crosser
 // walking into the beam there is seen by the watch.
 TEST(MissionSim, TheWideWatchSeesTheBeamFromThreeAndAHalfMetres) {
