@@ -110,17 +110,23 @@ TEST(MissionSim, TheLaserIsDarkBetweenCandidatesAndLitForListening) {
   EXPECT_GE(listening, 1);
 }
 
+// The simulated corridor's devices behind the mission's kind of plant, for the spot-search tests.
+class MissionSimPlant : public ::testing::Test {
+ protected:
+  std::shared_ptr<sim::World> world;
+  std::shared_ptr<Clock> clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  const geom::RigCalibration calib = sim::dev_calibration_from_scene(*world);
+  const SafetyInterlock interlock{calib.extrinsics};
+  DevicePlant plant{d, interlock, 0.5, calib.focus};
+
+  void SetUp() override { ASSERT_TRUE(d.complete()); }
+};
+
 // A spot search leaves the laser as its caller asked: on (the operator's pointing ends on a lit
 // spot) or off (the mission lights it once its pointing has converged), whether it found the spot
 // or not.
-TEST(MissionSim, ASpotSearchLeavesTheLaserAsAsked) {
-  std::shared_ptr<sim::World> world;
-  auto clock = make_clock(true);
-  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
-  ASSERT_TRUE(d.complete());
-  const auto calib = sim::dev_calibration_from_scene(*world);
-  const SafetyInterlock interlock(calib.extrinsics);
-  DevicePlant plant(d, interlock, 0.5, calib.focus);
+TEST_F(MissionSimPlant, ASpotSearchLeavesTheLaserAsAsked) {
   // The beam aimed through the middle pixel's ray 20 m out: it goes on to the corridor's end,
   // 28 m away, whose spot images on the segment.
   const auto cam = d.camera->position();
@@ -155,14 +161,7 @@ TEST(MissionSim, ASpotSearchLeavesTheLaserAsAsked) {
 
 // The check sees the laser-off frame before the first laser-on one; when it says somebody is at
 // the beam, the search stops there, dark, and says so.
-TEST(MissionSim, ASpotSearchStopsDarkWhenItsDarkFrameCheckSaysSo) {
-  std::shared_ptr<sim::World> world;
-  auto clock = make_clock(true);
-  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
-  ASSERT_TRUE(d.complete());
-  const auto calib = sim::dev_calibration_from_scene(*world);
-  const SafetyInterlock interlock(calib.extrinsics);
-  DevicePlant plant(d, interlock, 0.5, calib.focus);
+TEST_F(MissionSimPlant, ASpotSearchStopsDarkWhenItsDarkFrameCheckSaysSo) {
   plant.set_lit_after_search(false);
   ASSERT_TRUE(d.ldv->set_laser(false).ok());
   int checks = 0;
