@@ -22,6 +22,7 @@ struct Options {
   double duration_s = 90;
   bool baseline = true;
   bool zoomed_watch = false;  // ldv::control::use_zoomed_watch
+  bool head_watch = true;     // ldv::control::MissionOptions::watch_heads
 };
 
 double median(std::vector<double> v) {
@@ -45,6 +46,8 @@ LDV_REGISTER_COMMAND(
                    "Watch the view zoomed on the person only (the default before session 13)");
       // The wide watch is the default; the flag stays so that older commands still run.
       sub.add_flag("--wide-watch")->description("The wide watch (the default)");
+      sub.add_flag("!--no-head-watch", o->head_watch,
+                   "Do not keep the beam off the heads seen in the reference (before session 14)");
       return [o](const ldv::cli::Context& ctx) {
         ldv::cli::BenchReport r;
         r.bench = "mission";
@@ -75,6 +78,7 @@ LDV_REGISTER_COMMAND(
             c.mission.duration_s = o->duration_s;
             c.mission.max_listen_s = 0.5;  // only the time to listening is measured here
             if (arm.zoomed_watch) ldv::control::use_zoomed_watch(c.mission);
+            c.mission.watch_heads = o->head_watch;
             auto res = ldv::app::run_sim_mission(c);
             if (!res) {
               std::fprintf(stderr, "mission: %s\n", res.status().to_string().c_str());

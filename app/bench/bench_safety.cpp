@@ -48,6 +48,7 @@ struct Options {
   double stationary_step_s = 0.01;
   double slew_step_rad = 0.0005;
   bool zoomed_watch = false;  // ldv::control::use_zoomed_watch
+  bool head_watch = true;     // ldv::control::MissionOptions::watch_heads
   bool trace = false;         // the missions' log, phases and each violation's start on stderr
 };
 
@@ -212,6 +213,7 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
   mo.max_candidates = 2 + int(seed % 3);
   mo.detect_timeout_s = o.duration_s;
   if (o.zoomed_watch) ldv::control::use_zoomed_watch(mo);
+  mo.watch_heads = o.head_watch;
   std::vector<TruthNoGo> truth_zones;
   out.no_go = uniform(rng, 0, 1) < o.no_go_rate;
   if (out.no_go) {
@@ -343,6 +345,8 @@ LDV_REGISTER_COMMAND(
                    "Watch the view zoomed on the person only (the default before session 13)");
       // The wide watch is the default; the flag stays so that older commands still run.
       sub.add_flag("--wide-watch")->description("The wide watch (the default)");
+      sub.add_flag("!--no-head-watch", o->head_watch,
+                   "Do not keep the beam off the heads seen in the reference (before session 14)");
       sub.add_option("--no-go", o->no_go_rate, "Fraction of missions with a no-go zone")
           ->check(CLI::Range(0.0, 1.0));
       return [o](const ldv::cli::Context& ctx) {

@@ -86,6 +86,21 @@ TEST(ChangedRegions, ARegionCutByASideGoesOnPastItAndUp) {
   EXPECT_DOUBLE_EQ(left.far_m, inside.far_m);
 }
 
+TEST(HeadZones, TheBodyBelowAHeadIsKeptOutAndNoFartherThanTheHeadAllows) {
+  const cv::Rect head{300, 100, 10, 14};
+  const KeepOutZone z = zone_for_head(head, camera());
+  EXPECT_EQ(z.label, "head");
+  // Shoulders and walking room: 1.5 of the blob's larger side plus a quarter of 8.5 of it.
+  const double half = 1.5 * 14 + 0.25 * 8.5 * 14 + 4;
+  EXPECT_DOUBLE_EQ(z.rect_px.x0_px, 305 - half);
+  EXPECT_DOUBLE_EQ(z.rect_px.x1_px, 305 + half);
+  EXPECT_DOUBLE_EQ(z.rect_px.y0_px, 100 - 0.5 * 14 - 4);
+  EXPECT_DOUBLE_EQ(z.rect_px.y1_px, 100 + 12 * 14 + 4);  // a person's height below the head
+  // A head 10 px wide at f = 3000 px is no farther than a 0.3 m head would be.
+  EXPECT_DOUBLE_EQ(z.far_m, 0.3 * 3000 / 10);
+  EXPECT_EQ(z.near_m, 0.0);
+}
+
 class BeamWatchTest : public ::testing::Test {
  protected:
   geom::RigExtrinsics rig = test::nominal_rig();
@@ -208,6 +223,52 @@ TEST_F(BeamWatchTest, StandingRegionsHoldUntilTheNextStart) {
   watch.start(noisy_wall(1), camera(), {});
   watch.look(noisy_wall(3));
   EXPECT_TRUE(interlock.person_zones().empty());
+}
+
+// A head seen in the reference (somebody who never moved) keeps the beam off the body below it
+// until the next start.
+TEST_F(BeamWatchTest, HeadsHoldTheirBodiesUntilTheNextStart) {
+  BeamWatch watch(devices(), interlock);
+  watch.start(noisy_wall(1), camera(), {});
+  const geom::PanTilt below_head = aim_at({450, 300});
+  EXPECT_TRUE(interlock.check_pose(below_head).ok());
+  watch.add_heads({{445, 150, 10, 14}});
+  ASSERT_EQ(interlock.person_zones().size(), 1u);
+  EXPECT_EQ(interlock.person_zones().front().label, "head");
+  EXPECT_FALSE(interlock.check_pose(below_head).ok());
+  watch.look(noisy_wall(2));
+  EXPECT_FALSE(interlock.check_pose(below_head).ok());
+  watch.start(noisy_wall(1), camera(), {});
+  watch.look(noisy_wall(3));
+  EXPECT_TRUE(interlock.check_pose(below_head).ok());
+}
+
+// A head inside a detected person's zone is theirs, at their range; anywhere else, at any range.
+TEST_F(BeamWatchTest, AHeadInsideAPersonZoneTakesThatPersonsRange) {
+  const KeepOutZone followed{{380, 150, 520, 370}, camera(), 60.0, "person", 40.0};
+  const auto head_near_m = [&](const std::vector<KeepOutZone>& fixed, cv::Rect head) {
+    BeamWatch watch(devices(), interlock);
+    watch.start(noisy_wall(1), camera(), fixed);
+    watch.add_heads({head});
+    for (const KeepOutZone& z : interlock.person_zones())
+      if (z.label == "head") return z.near_m;
+    return -1.0;
+  };
+  EXPECT_EQ(head_near_m({followed}, {440, 160, 10, 14}), 40.0);
+  EXPECT_EQ(head_near_m({}, {440, 160, 10, 14}), 0.0);
+  EXPECT_EQ(head_near_m({followed}, {100, 160, 10, 14}), 0.0);
+}
+
+// A head on somebody found standing is theirs, and the standing region's zone holds them.
+TEST_F(BeamWatchTest, AHeadOnSomebodyFoundStandingAddsNoZone) {
+  BeamWatch watch(devices(), interlock);
+  watch.start(noisy_wall(1), camera(), {});
+  watch.add_standing({{430, 150, 40, 120}});
+  watch.add_heads({{445, 150, 10, 14}, {100, 150, 10, 14}});
+  std::vector<std::string> labels;
+  for (const KeepOutZone& z : interlock.person_zones()) labels.push_back(z.label);
+  EXPECT_EQ(labels, (std::vector<std::string>{"standing", "head"}));
+  EXPECT_LT(interlock.person_zones().back().rect_px.x1_px, 200.0);
 }
 
 TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {

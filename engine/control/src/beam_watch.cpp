@@ -63,6 +63,39 @@ KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camer
   return z;
 }
 
+namespace {
+// Whether a zone was drawn in the view `camera` (its pixels are that view's pixels).
+bool drawn_in(const KeepOutZone& z, const CameraPose& camera) {
+  return z.camera.pan_rad == camera.pan_rad && z.camera.tilt_rad == camera.tilt_rad &&
+         z.camera.intrinsics.fx_px == camera.intrinsics.fx_px;
+}
+
+bool contains(const PixelRect& q, double u, double v) {
+  return u >= q.x0_px && u <= q.x1_px && v >= q.y0_px && v <= q.y1_px;
+}
+}  // namespace
+
+KeepOutZone zone_for_head(const cv::Rect& head, const CameraPose& camera,
+                          const BeamWatchParams& params) {
+  // A person is about 8.5 heads tall and 2.3 heads wide at the shoulders; the blob may be less
+  // than the head (a face under hair, a head seen from the side), hence its larger side, and the
+  // body reaches down 12 of it (the floor in front of a crosser is no part of them: ldv-bench
+  // safety, seed 3, a candidate on the floor 100 px below a standing crosser's feet).
+  const double side = std::max(head.width, head.height);
+  const double person_px = 8.5 * side;
+  const double half_width = 1.5 * side + params.margin_fraction * person_px + 4;
+  const double centre = head.x + 0.5 * head.width;
+  KeepOutZone z;
+  z.rect_px = {centre - half_width, head.y - 0.5 * side - 4, centre + half_width,
+               head.y + 12.0 * side + 4};
+  z.camera = camera;
+  constexpr double kWidestHeadM = 0.3;  // with hair and the blob's error
+  z.far_m = kWidestHeadM * camera.intrinsics.fx_px / std::max(2, head.width);
+  z.near_m = 0;
+  z.label = "head";
+  return z;
+}
+
 BeamWatch::BeamWatch(const DeviceSet& devices, SafetyInterlock& interlock, BeamWatchParams params)
     : d_(devices), interlock_(interlock), p_(params) {}
 
@@ -125,6 +158,26 @@ void BeamWatch::add_standing(const std::vector<cv::Rect>& regions) {
   interlock_.set_persons(held_zones());
 }
 
+void BeamWatch::add_heads(const std::vector<cv::Rect>& heads) {
+  if (!active_) return;
+  const std::size_t found_standing = standing_.size();
+  for (const cv::Rect& r : heads) {
+    // A head on somebody found standing is theirs: that region's zone holds them already (ldv-bench
+    // safety, seed 21: a crosser's skin-toned shirt, 31 x 76 px, taken for a head, kept the
+    // beam off everything within 280 px of it).
+    const Eigen::Vector2d centre(r.x + 0.5 * r.width, r.y + 0.5 * r.height);
+    if (std::any_of(
+            standing_.begin(), standing_.begin() + long(found_standing),
+            [&](const KeepOutZone& z) { return contains(z.rect_px, centre.x(), centre.y()); }))
+      continue;
+    standing_.push_back(zone_for_head(r, camera_, p_));
+    // A head all inside a detected person's zone is that person's, at their range: the beams
+    // passing in front of them to the surfaces around them stay free.
+    if (const KeepOutZone* person = holding_zone(r)) standing_.back().near_m = person->near_m;
+  }
+  interlock_.set_persons(held_zones());
+}
+
 void BeamWatch::look(const cv::Mat& frame_bgr) {
   if (!active_) return;
   std::vector<KeepOutZone> zones = held_zones();
@@ -146,18 +199,6 @@ void BeamWatch::look(const cv::Mat& frame_bgr) {
     if (d_.ldv->set_laser(true).ok()) blocked_ = false;
   }
 }
-
-namespace {
-// Whether a zone was drawn in the view `camera` (its pixels are that view's pixels).
-bool drawn_in(const KeepOutZone& z, const CameraPose& camera) {
-  return z.camera.pan_rad == camera.pan_rad && z.camera.tilt_rad == camera.tilt_rad &&
-         z.camera.intrinsics.fx_px == camera.intrinsics.fx_px;
-}
-
-bool contains(const PixelRect& q, double u, double v) {
-  return u >= q.x0_px && u <= q.x1_px && v >= q.y0_px && v <= q.y1_px;
-}
-}  // namespace
 
 const KeepOutZone* BeamWatch::holding_zone(const cv::Rect& region) const {
   for (const auto* zones : {&fixed_, &tracked_})

@@ -11,6 +11,7 @@
 #include "ldv/geometry/triangulation.h"
 
 #if __has_include("ldv/vision/targets.h")
+#include "ldv/vision/heads.h"
 #include "ldv/vision/segmentation.h"
 #include "ldv/vision/surfaces.h"
 #include "ldv/vision/targets.h"
@@ -514,11 +515,23 @@ class Mission {
       standing.insert(standing.end(), found.begin(), found.end());
     }
     watch_.add_standing(standing);
-    std::string boxes;
-    for (const cv::Rect& r : standing)
-      boxes += " (" + std::to_string(r.x) + ", " + std::to_string(r.y) + ") " +
-               std::to_string(r.width) + "x" + std::to_string(r.height);
-    log("info", std::to_string(standing.size()) + " region(s) unlike an empty view:" + boxes);
+    log("info", std::to_string(standing.size()) +
+                    " region(s) unlike an empty view:" + boxes_text(standing));
+  }
+
+  static std::string boxes_text(const std::vector<cv::Rect>& boxes) {
+    std::string text;
+    for (const cv::Rect& r : boxes)
+      text += " (" + std::to_string(r.x) + ", " + std::to_string(r.y) + ") " +
+              std::to_string(r.width) + "x" + std::to_string(r.height);
+    return text;
+  }
+
+  // The heads the watch's reference shows: people wherever they stood since.
+  void watch_heads(const cv::Mat& reference_bgr) {
+    const std::vector<cv::Rect> heads = vision::skin_heads(reference_bgr);
+    watch_.add_heads(heads);
+    log("info", std::to_string(heads.size()) + " head(s) in view:" + boxes_text(heads));
   }
 
   // Steps 2-6 for the person in `person` (camera still at person.camera).
@@ -537,6 +550,7 @@ class Mission {
     if (frame) {
       watch_.start(*frame, person.camera, people);
       if (o_.watch_standing) watch_standing(*frame, person.camera);
+      if (o_.watch_heads) watch_heads(*frame);
     }
     // The laser stays off here: the beam still rests where the last selection left it, which
     // nothing needs lit. The first candidate's spot search lights it at a pose the interlock has

@@ -62,6 +62,13 @@ std::vector<cv::Rect> changed_regions(const cv::Mat& reference_bgr, const cv::Ma
 KeepOutZone zone_for_changed_region(const cv::Rect& box, const CameraPose& camera,
                                     const BeamWatchParams& params = {}, bool head_room = false);
 
+// The keep-out zone for a head seen in `camera` (vision::skin_heads): the person it belongs to
+// stands below it, so the zone goes from just above the head down the height of a person, as
+// wide as their shoulders and walking room, and out to the farthest range a head this wide in
+// the image can be at (the blob may be part of a face; the whole head is wider still, so nearer).
+KeepOutZone zone_for_head(const cv::Rect& head, const CameraPose& camera,
+                          const BeamWatchParams& params = {});
+
 class BeamWatch {
  public:
   // `devices` are the ones the watch grabs frames from and switches the laser with; `interlock`
@@ -85,6 +92,10 @@ class BeamWatch {
   // Each becomes a zone like a changed region's, held until the next start, and the interlock
   // gets them at once.
   void add_standing(const std::vector<cv::Rect>& regions);
+  // Heads seen in this view (vision::skin_heads): people standing there whatever the reference
+  // holds. Each becomes zone_for_head (with the near bound of a detected person's zone that holds
+  // it), held until the next start, and the interlock gets them.
+  void add_heads(const std::vector<cv::Rect>& heads);
 
   // Looks again when `period_s` has passed since the last look (grabbing a frame).
   void tick();

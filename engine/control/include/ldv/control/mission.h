@@ -75,6 +75,9 @@ struct MissionOptions {
   // The watch also keeps out of where the zoomed view's reference differs from the detector's
   // background (empty_view.h): people who stood still since before it, whom no change shows.
   bool watch_standing = true;
+  // And out of where the reference shows a head (vision::skin_heads): somebody who stood still
+  // since before the detector's first frame, whom neither a change nor the empty view shows.
+  bool watch_heads = true;
 };
 
 // The zoomed watch (ldv-bench safety and mission --zoomed-watch; the default until session 13):

@@ -1,0 +1,71 @@
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <opencv2/imgproc.hpp>
+
+#include "ldv/geometry/pointing.h"
+#include "ldv/sim/render.h"
+#include "ldv/sim/scene.h"
+#include "ldv/sim/truth.h"
+#include "ldv/sim/world.h"
+#include "ldv/vision/heads.h"
+
+namespace ldv::vision {
+namespace {
+
+// BGR of the simulator's skin (0.85, 0.64, 0.5) and of its doors' wood (0.45, 0.28, 0.14), lit.
+const cv::Scalar kSkin(186, 208, 235), kWood(104, 143, 178);
+
+cv::Mat grey_wall() {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(180, 182, 185));
+  cv::Mat noise(img.size(), CV_8UC3);
+  cv::setRNGSeed(7);
+  cv::randn(noise, 0, 3);
+  cv::add(img, noise, img);
+  return img;
+}
+
+TEST(SkinHeads, AFaceIsAHeadAWoodenDoorAndAPoleAreNot) {
+  cv::Mat img = grey_wall();
+  cv::rectangle(img, cv::Rect(60, 100, 60, 150), kWood, cv::FILLED);    // a door
+  cv::rectangle(img, cv::Rect(402, 60, 3, 200), kWood, cv::FILLED);     // a pole behind the head
+  cv::ellipse(img, {405, 180}, {5, 10}, 0, 0, 360, kSkin, cv::FILLED);  // a face, 11 x 21 px
+  const auto heads = skin_heads(img);
+  ASSERT_EQ(heads.size(), 1u);
+  const cv::Rect face(400, 170, 11, 21);
+  EXPECT_GE((heads.front() & face).area(), face.area() / 2);
+  EXPECT_LE(heads.front().width, 14);
+  EXPECT_TRUE(skin_heads(grey_wall()).empty());
+  EXPECT_TRUE(skin_heads(cv::Mat()).empty());
+}
+
+// The followed person of the corridor scene, in the wide view aimed at them: their head is found
+// on the head of their true box (the top eighth of a person's height).
+TEST(SkinHeads, TheCorridorsPersonsHeadIsFoundOnTopOfThem) {
+  auto world = std::make_shared<sim::World>(sim::load_scene(sim::scene_path("corridor")), 1);
+  sim::Renderer renderer(world);
+  const sim::Truth truth(world);
+  const auto people = truth.people(0.0);
+  ASSERT_FALSE(people.empty());
+  const geom::RigExtrinsics rig = truth.rig_extrinsics();
+  const Eigen::Vector3d mid = 0.5 * (people.front().head_world + people.front().feet_world);
+  const Eigen::Vector3d dir = (truth.to_ldv(mid) - rig.camera_t_in_ldv_m).normalized();
+  const auto pt = geom::solve_pan_tilt_for_vector(rig.camera_r0, Eigen::Vector3d::UnitZ(), dir, {});
+  ASSERT_TRUE(pt.has_value());
+  sim::CameraView view;
+  view.pan_rad = pt->pan_rad;
+  view.tilt_rad = pt->tilt_rad;
+  const cv::Mat frame = renderer.render(view);
+  const auto boxes = truth.person_boxes(view);
+  ASSERT_FALSE(boxes.empty());
+  const cv::Rect person = boxes.front().box;
+  ASSERT_GT(person.height, 40);
+  const cv::Rect head_band(person.x, person.y, person.width, person.height / 8 + 2);
+  bool found = false;
+  for (const cv::Rect& h : skin_heads(frame))
+    found = found || (h & head_band).area() >= h.area() / 2;
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace ldv::vision
