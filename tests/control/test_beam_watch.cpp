@@ -243,20 +243,21 @@ TEST_F(BeamWatchTest, HeadsHoldTheirBodiesUntilTheNextStart) {
   EXPECT_TRUE(interlock.check_pose(below_head).ok());
 }
 
-// A head inside a detected person's zone is theirs, at their range; anywhere else, at any range.
-TEST_F(BeamWatchTest, AHeadInsideAPersonZoneTakesThatPersonsRange) {
+// A head inside a detected person's zone is theirs, and that zone holds them; anywhere else it is
+// somebody nobody saw.
+TEST_F(BeamWatchTest, AHeadInsideAPersonZoneAddsNoZone) {
   const KeepOutZone followed{{380, 150, 520, 370}, camera(), 60.0, "person", 40.0};
-  const auto head_near_m = [&](const std::vector<KeepOutZone>& fixed, cv::Rect head) {
+  const auto head_zones = [&](const std::vector<KeepOutZone>& fixed, cv::Rect head) {
     BeamWatch watch(devices(), interlock);
     watch.start(noisy_wall(1), camera(), fixed);
     watch.add_heads({head});
-    for (const KeepOutZone& z : interlock.person_zones())
-      if (z.label == "head") return z.near_m;
-    return -1.0;
+    int n = 0;
+    for (const KeepOutZone& z : interlock.person_zones()) n += z.label == "head";
+    return n;
   };
-  EXPECT_EQ(head_near_m({followed}, {440, 160, 10, 14}), 40.0);
-  EXPECT_EQ(head_near_m({}, {440, 160, 10, 14}), 0.0);
-  EXPECT_EQ(head_near_m({followed}, {100, 160, 10, 14}), 0.0);
+  EXPECT_EQ(head_zones({followed}, {440, 160, 10, 14}), 0);
+  EXPECT_EQ(head_zones({}, {440, 160, 10, 14}), 1);
+  EXPECT_EQ(head_zones({followed}, {100, 160, 10, 14}), 1);
 }
 
 // A head on somebody found standing is theirs, and the standing region's zone holds them.

@@ -162,18 +162,18 @@ void BeamWatch::add_heads(const std::vector<cv::Rect>& heads) {
   if (!active_) return;
   const std::size_t found_standing = standing_.size();
   for (const cv::Rect& r : heads) {
-    // A head on somebody found standing is theirs: that region's zone holds them already (ldv-bench
-    // safety, seed 21: a crosser's skin-toned shirt, 31 x 76 px, taken for a head, kept the
-    // beam off everything within 280 px of it).
+    // A head on somebody found standing, or all inside a detected person's zone, is theirs, and
+    // their zone holds them already; a head zone sized from the head alone would keep the beam
+    // off far more (ldv-bench safety, seed 21: a crosser's skin-toned shirt, 31 x 76 px, taken
+    // for a head, blocked everything within 280 px of it; seed 867: the followed person's head
+    // blocked the floor in front of them, 12 head sides down where they are 5 tall).
     const Eigen::Vector2d centre(r.x + 0.5 * r.width, r.y + 0.5 * r.height);
     if (std::any_of(
             standing_.begin(), standing_.begin() + long(found_standing),
             [&](const KeepOutZone& z) { return contains(z.rect_px, centre.x(), centre.y()); }))
       continue;
+    if (holding_zone(r)) continue;
     standing_.push_back(zone_for_head(r, camera_, p_));
-    // A head all inside a detected person's zone is that person's, at their range: the beams
-    // passing in front of them to the surfaces around them stay free.
-    if (const KeepOutZone* person = holding_zone(r)) standing_.back().near_m = person->near_m;
   }
   interlock_.set_persons(held_zones());
 }

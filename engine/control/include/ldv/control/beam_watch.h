@@ -93,8 +93,8 @@ class BeamWatch {
   // gets them at once.
   void add_standing(const std::vector<cv::Rect>& regions);
   // Heads seen in this view (vision::skin_heads): people standing there whatever the reference
-  // holds. Each becomes zone_for_head (with the near bound of a detected person's zone that holds
-  // it), held until the next start, and the interlock gets them.
+  // holds. Each one that no standing region and no detected person's zone already holds becomes
+  // zone_for_head, held until the next start, and the interlock gets them.
   void add_heads(const std::vector<cv::Rect>& heads);
 
   // Looks again when `period_s` has passed since the last look (grabbing a frame).
