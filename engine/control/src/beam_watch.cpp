@@ -160,21 +160,21 @@ void BeamWatch::add_standing(const std::vector<cv::Rect>& regions) {
 
 void BeamWatch::add_heads(const std::vector<cv::Rect>& heads) {
   if (!active_) return;
-  const std::size_t found_standing = standing_.size();
+  std::vector<KeepOutZone> unexplained;
   for (const cv::Rect& r : heads) {
     // A head on somebody found standing, or all inside a detected person's zone, is theirs, and
     // their zone holds them already; a head zone sized from the head alone would keep the beam
     // off far more (ldv-bench safety, seed 21: a crosser's skin-toned shirt, 31 x 76 px, taken
     // for a head, blocked everything within 280 px of it; seed 867: the followed person's head
     // blocked the floor in front of them, 12 head sides down where they are 5 tall).
-    const Eigen::Vector2d centre(r.x + 0.5 * r.width, r.y + 0.5 * r.height);
-    if (std::any_of(
-            standing_.begin(), standing_.begin() + long(found_standing),
-            [&](const KeepOutZone& z) { return contains(z.rect_px, centre.x(), centre.y()); }))
-      continue;
-    if (holding_zone(r)) continue;
-    standing_.push_back(zone_for_head(r, camera_, p_));
+    const double u = r.x + 0.5 * r.width, v = r.y + 0.5 * r.height;
+    const bool on_standing =
+        std::any_of(standing_.begin(), standing_.end(),
+                    [&](const KeepOutZone& z) { return contains(z.rect_px, u, v); });
+    if (on_standing || holding_zone(r)) continue;
+    unexplained.push_back(zone_for_head(r, camera_, p_));
   }
+  standing_.insert(standing_.end(), unexplained.begin(), unexplained.end());
   interlock_.set_persons(held_zones());
 }
 
