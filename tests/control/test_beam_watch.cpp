@@ -289,6 +289,66 @@ TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {
   EXPECT_TRUE(watched.set_laser(true).ok());
 }
 
+TEST_F(BeamWatchTest, LongFocusMovesGoInPiecesWithALookChanceBetween) {
+  BeamWatchParams params;
+  params.focus_steps_per_look = 500;
+  BeamWatch watch(devices(), interlock, params);
+  watch.start(noisy_wall(1), camera(), {});
+  WatchedVibrometer watched(*ldv, watch);
+  // From 1500 to 2700: the start is asked once, then 2000, 2500 and 2700 are set.
+  const std::uint64_t before = ldv->commands_sent();
+  ASSERT_TRUE(watched.set_focus_step(2700).ok());
+  EXPECT_EQ(ldv->commands_sent() - before, 4u);
+  EXPECT_EQ(*ldv->focus_step(), 2700);
+  // The vibrometer knows where the lens is now: a short move is one command.
+  const std::uint64_t after = ldv->commands_sent();
+  ASSERT_TRUE(watched.set_focus_step(2400).ok());
+  EXPECT_EQ(ldv->commands_sent() - after, 1u);
+  // A refused piece is the move's answer, and the lens position is asked again next time.
+  EXPECT_EQ(watched.set_focus_step(9000).code(), StatusCode::out_of_range);
+}
+
+TEST_F(BeamWatchTest, AnIdleWatchLeavesFocusMovesWhole) {
+  BeamWatch idle(devices(), interlock);
+  WatchedVibrometer watched(*ldv, idle);
+  const std::uint64_t before = ldv->commands_sent();
+  ASSERT_TRUE(watched.set_focus_step(100).ok());
+  EXPECT_EQ(ldv->commands_sent() - before, 1u);
+}
+
+// Records the times a caller sleeps to.
+class RecordingClock final : public Clock {
+ public:
+  explicit RecordingClock(Clock& inner) : inner_(inner) {}
+  double now_s() const override { return inner_.now_s(); }
+  bool sleep_until(double t_s, std::stop_token stop = {}) override {
+    wakes_s.push_back(t_s);
+    return inner_.sleep_until(t_s, stop);
+  }
+  bool is_fast() const override { return inner_.is_fast(); }
+  std::vector<double> wakes_s;
+
+ private:
+  Clock& inner_;
+};
+
+TEST_F(BeamWatchTest, TheWatchedClockSleepsInLookPeriods) {
+  BeamWatchParams params;
+  params.period_s = 0.15;
+  BeamWatch watch(devices(), interlock, params);
+  RecordingClock recorded(*clock);
+  WatchedClock watched(recorded, watch);
+  const double t0 = clock->now_s();
+  ASSERT_TRUE(watched.sleep_for(0.5));
+  ASSERT_EQ(recorded.wakes_s.size(), 4u);
+  EXPECT_NEAR(recorded.wakes_s[0] - t0, 0.15, 1e-9);
+  EXPECT_NEAR(recorded.wakes_s[2] - t0, 0.45, 1e-9);
+  EXPECT_NEAR(clock->now_s() - t0, 0.5, 1e-9);
+  std::stop_source stop;
+  stop.request_stop();
+  EXPECT_FALSE(watched.sleep_for(1.0, stop.get_token()));
+}
+
 TEST_F(BeamWatchTest, ANeverStartedWatchDoesNothing) {
   BeamWatch idle(devices(), interlock);
   idle.tick();

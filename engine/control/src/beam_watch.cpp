@@ -259,18 +259,42 @@ Status WatchedVibrometer::set_laser(bool on) {
   return inner_.set_laser(on);
 }
 
+Result<int> WatchedVibrometer::focus_step() {
+  auto at = inner_.focus_step();
+  if (at) step_ = *at;
+  return at;
+}
+
 Status WatchedVibrometer::set_focus_step(int step) {
   watch_.tick();
-  return inner_.set_focus_step(step);
+  const int piece = std::max(1, watch_.params().focus_steps_per_look);
+  if (!step_ && watch_.active()) (void)focus_step();  // unknown: a split needs the start
+  while (step_ && std::abs(step - *step_) > piece) {
+    const int via = *step_ + (step > *step_ ? piece : -piece);
+    if (Status s = inner_.set_focus_step(via); !s.ok()) {
+      step_.reset();
+      return s;
+    }
+    step_ = via;
+    watch_.tick();
+  }
+  Status s = inner_.set_focus_step(step);
+  if (s.ok())
+    step_ = step;
+  else
+    step_.reset();
+  return s;
 }
 
 Status WatchedVibrometer::start_autofocus(AutofocusSpan span) {
   watch_.tick();
+  step_.reset();  // the device's search moves the lens
   return inner_.start_autofocus(span);
 }
 
 Status WatchedVibrometer::start_autofocus_area(int min_step, int max_step) {
   watch_.tick();
+  step_.reset();
   return inner_.start_autofocus_area(min_step, max_step);
 }
 
@@ -282,6 +306,16 @@ Result<AutofocusStatus> WatchedVibrometer::autofocus_status() {
 Result<int> WatchedVibrometer::signal_level() {
   watch_.tick();
   return inner_.signal_level();
+}
+
+bool WatchedClock::sleep_until(double t_s, std::stop_token stop) {
+  const double period_s = watch_.params().period_s;
+  if (!(period_s > 0)) return inner_.sleep_until(t_s, stop);
+  while (inner_.now_s() < t_s) {
+    if (!inner_.sleep_until(std::min(t_s, inner_.now_s() + period_s), stop)) return false;
+    if (inner_.now_s() < t_s) watch_.tick();
+  }
+  return true;
 }
 
 }  // namespace ldv::control

@@ -442,7 +442,8 @@ class Mission {
     // One focuser for the mission: it keeps the device's focus range and the peak width it learns.
     if (!focuser_) focuser_ = make_focuser(o_.focus);
     WatchedVibrometer ldv(*d_.ldv, watch_);
-    const FocusOutcome f = focuser_->focus(ldv, *d_.clock, fr, stop_);
+    WatchedClock clock(*d_.clock, watch_);
+    const FocusOutcome f = focuser_->focus(ldv, clock, fr, stop_);
     c.focus_time_s = now() - t1;
     if (!f.status.ok()) {
       c.note = "focus: " + f.status.to_string();

@@ -30,6 +30,12 @@ struct BeamWatchParams {
   // the followed person are the likeliest candidates.
   double head_fraction = 0.0;
   double period_s = 0.15;  // device time between looks
+  // The longest focus move made without a look: longer ones are split, since a move blocks the
+  // caller until the lens arrives (ldv-bench safety, seed 70: a 1800-step move to a candidate's
+  // predicted step stood the lit beam still for 0.46 s without a look, and somebody stepping out
+  // from behind the lab's checkerboard walked into it). The OFV-505's motor covers 500 steps in
+  // about 0.13 s; each split costs a command round trip and a settle.
+  int focus_steps_per_look = 500;
   // The tallest person the far bound allows for (m), with the box error: a changed region of
   // image height h lies nearer than tallest_m * f / h (part of a person is no taller than all).
   double tallest_m = 2.3;
@@ -110,6 +116,7 @@ class BeamWatch {
   // the beam clear and in view.
   bool hold_if_unwatched();
   int looks() const { return looks_; }
+  const BeamWatchParams& params() const { return p_; }
 
  private:
   DeviceSet d_;
@@ -155,13 +162,15 @@ class WatchedPlant final : public PointingPlant {
 };
 
 // A vibrometer that lets the watch look before each focus move and level read, for the focus
-// searches, which stand the beam still for half a second or more.
+// searches, which stand the beam still for half a second or more. Moves longer than
+// focus_steps_per_look go in pieces with a look between them; the vibrometer keeps the step it
+// last set or read so that a split needs no query (one is made when it does not know).
 class WatchedVibrometer final : public Vibrometer {
  public:
   WatchedVibrometer(Vibrometer& inner, BeamWatch& watch) : inner_(inner), watch_(watch) {}
   std::string name() const override { return inner_.name(); }
   Result<FocusRange> focus_range() override { return inner_.focus_range(); }
-  Result<int> focus_step() override { return inner_.focus_step(); }
+  Result<int> focus_step() override;
   Status set_focus_step(int step) override;
   Status start_autofocus(AutofocusSpan span) override;
   Status start_autofocus_area(int min_step, int max_step) override;
@@ -178,6 +187,20 @@ class WatchedVibrometer final : public Vibrometer {
 
  private:
   Vibrometer& inner_;
+  BeamWatch& watch_;
+  std::optional<int> step_;  // where the lens is, when known
+};
+
+// A clock whose sleeps let the watch look every period (the focus's wait for a device sweep).
+class WatchedClock final : public Clock {
+ public:
+  WatchedClock(Clock& inner, BeamWatch& watch) : inner_(inner), watch_(watch) {}
+  double now_s() const override { return inner_.now_s(); }
+  bool sleep_until(double t_s, std::stop_token stop = {}) override;
+  bool is_fast() const override { return inner_.is_fast(); }
+
+ private:
+  Clock& inner_;
   BeamWatch& watch_;
 };
 
