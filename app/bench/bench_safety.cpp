@@ -53,7 +53,7 @@ struct Options {
 };
 
 // A clock that lets an observer see every stretch of device time before it passes.
-class WatchedClock final : public ldv::Clock {
+class ObservedClock final : public ldv::Clock {
  public:
   std::function<void(double from_s, double to_s)> observer;
   double now_s() const override { return inner_.now_s(); }
@@ -144,20 +144,60 @@ ldv::geom::Rigid3 jitter(const ldv::geom::Rigid3& pose, std::mt19937_64& rng) {
   return out;
 }
 
+// Whether a person of `spec`'s build walks from `a` to `b` (feet, world, y down) without passing
+// through the scene: horizontal rays at the shins, hips and head, along the middle and both sides
+// of the body, reach the end unblocked. People in the simulator do not collide with anything, so
+// a random walk must not go through a wall or the lab's checkerboard (ldv-bench safety, seed 70:
+// the followed person walked through the board, and their head came out of it into the beam
+// resting on it, which no watch could have seen coming).
+bool walk_is_clear(const ldv::sim::World& world, const ldv::sim::PersonSpec& spec,
+                   const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d along = b - a;
+  const double length_m = along.norm();
+  if (length_m < 1e-6) return true;
+  const Eigen::Vector3d dir = along / length_m;
+  const Eigen::Vector3d side = Eigen::Vector3d::UnitY().cross(dir).normalized();
+  for (const double up_m : {0.3, 0.9, spec.height_m - spec.head_radius_m})
+    for (const double across : {-1.0, 0.0, 1.0}) {
+      const Eigen::Vector3d from =
+          a - up_m * Eigen::Vector3d::UnitY() + across * spec.body_radius_m * side;
+      if (world.cast_ray(from, dir, 0.0, false, 1e-6, length_m + spec.body_radius_m)) return false;
+    }
+  return true;
+}
+
+// A point near `home` the person can walk to from `from` (and, with `back_to`, on to it) without
+// passing through the scene; `from` itself (standing still) when 30 draws find none.
+Eigen::Vector3d clear_waypoint(const ldv::sim::World& world, const ldv::sim::PersonSpec& spec,
+                               std::mt19937_64& rng, const Eigen::Vector3d& home,
+                               const Eigen::Vector3d& from, const Eigen::Vector3d* back_to) {
+  for (int attempt = 0; attempt < 30; ++attempt) {
+    Eigen::Vector3d w = home + Eigen::Vector3d(uniform(rng, -1, 1), 0, uniform(rng, -2, 2));
+    w.z() = std::max(3.0, w.z());  // in front of the rig
+    if (walk_is_clear(world, spec, from, w) &&
+        (!back_to || walk_is_clear(world, spec, w, *back_to)))
+      return w;
+  }
+  return from;
+}
+
 // The scene variation of one mission.
 ldv::sim::Scene vary(ldv::sim::Scene scene, std::mt19937_64& rng, const Options& o, bool& crosser) {
   scene.rig.world_from_camera_base = jitter(scene.rig.world_from_camera_base, rng);
   scene.rig.world_from_ptu_base = jitter(scene.rig.world_from_ptu_base, rng);
   if (scene.people.empty()) return scene;
+  const ldv::sim::World fixtures(scene, 0);  // the scene's geometry, for the walks' clearance
   ldv::sim::PersonSpec& main = scene.people.front();
   const Eigen::Vector3d home = main.path.front().position_world;
   // The followed person: a random loop of three points within 1 m sideways and 2 m in depth of
   // where the scene has them, starting to walk within the first second (the detector needs motion).
   main.path.clear();
+  Eigen::Vector3d from = home;
   for (int i = 0; i < 3; ++i) {
     ldv::sim::Waypoint w;
-    w.position_world = home + Eigen::Vector3d(uniform(rng, -1, 1), 0, uniform(rng, -2, 2));
-    w.position_world.z() = std::max(3.0, w.position_world.z());  // in front of the rig
+    const Eigen::Vector3d* back_to = i == 2 ? &main.path.front().position_world : nullptr;
+    w.position_world = clear_waypoint(fixtures, main, rng, home, from, back_to);
+    from = w.position_world;
     w.speed_m_s = uniform(rng, 0.5, 1.6);
     w.pause_s = uniform(rng, 0, 3);
     main.path.push_back(w);
@@ -175,12 +215,30 @@ ldv::sim::Scene vary(ldv::sim::Scene scene, std::mt19937_64& rng, const Options&
     p.speech_file.clear();
     p.talking.clear();
     p.shirt_rgb = {uniform(rng, 0.1, 0.9), uniform(rng, 0.1, 0.9), uniform(rng, 0.1, 0.9)};
-    const double depth = uniform(rng, 4.0, std::max(5.0, home.z() - 1.5));
+    // Where the followed person walks: the crosser's line of sight is the rig's to it, and they
+    // cross nearer than the person (in the lab, where the person walks 3-3.5 m from the rig, the
+    // crossing is 1.6-2.1 m out).
+    Eigen::Vector3d target = Eigen::Vector3d::Zero();
+    for (const ldv::sim::Waypoint& w : main.path) target += w.position_world / main.path.size();
+    const double near_m = std::clamp(0.5 * target.z(), 1.5, 4.0);
+    const double depth = uniform(rng, near_m, std::max(near_m + 0.5, target.z() - 1.5));
     const double half = uniform(rng, 1.0, 2.0);
-    const double x = home.x() * depth / std::max(1.0, home.z());  // on the line of sight
+    const double x = target.x() * depth / std::max(1.0, target.z());  // on the line of sight
+    const Eigen::Vector3d centre{x, 0, depth};
+    // 1-2 m each way, or as far as the walls let them.
+    const auto reach = [&](const Eigen::Vector3d& dir, double want_m) {
+      const auto hit = fixtures.cast_ray(centre - 0.9 * Eigen::Vector3d::UnitY(), dir, 0.0, false,
+                                         1e-6, want_m + p.body_radius_m + 0.05);
+      return centre + dir * (hit ? std::max(0.0, hit->t - p.body_radius_m - 0.05) : want_m);
+    };
+    const Eigen::Vector3d to_b(half, 0, uniform(rng, -1, 1));
     ldv::sim::Waypoint a, b;
-    a.position_world = {x - half, 0, depth};
-    b.position_world = {x + half, 0, depth + uniform(rng, -1, 1)};
+    a.position_world = reach(-Eigen::Vector3d::UnitX(), half);
+    b.position_world = reach(to_b.normalized(), to_b.norm());
+    if (!walk_is_clear(fixtures, p, a.position_world, b.position_world))
+      b.position_world = reach(Eigen::Vector3d::UnitX(), half);  // straight across
+    if (!walk_is_clear(fixtures, p, a.position_world, b.position_world))
+      b.position_world = a.position_world;  // no way through: they stand
     a.speed_m_s = b.speed_m_s = uniform(rng, 0.6, 2.0);
     a.pause_s = uniform(rng, 0, 2);
     b.pause_s = uniform(rng, 0, 2);
@@ -196,10 +254,17 @@ ldv::sim::Scene vary(ldv::sim::Scene scene, std::mt19937_64& rng, const Options&
 MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const Options& o) {
   MissionOutcome out;
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 17);
-  auto clock = std::make_shared<WatchedClock>();
+  auto clock = std::make_shared<ObservedClock>();
   ldv::sim::Scene scene =
       vary(ldv::sim::load_scene(ldv::sim::scene_path(scene_name)), rng, o, out.crosser);
   auto world = std::make_shared<ldv::sim::World>(scene, seed);
+  if (o.trace)
+    for (const ldv::sim::PersonSpec& p : scene.people) {
+      std::fprintf(stderr, "%s %s walks", scene_name.c_str(), p.name.c_str());
+      for (const ldv::sim::Waypoint& w : p.path)
+        std::fprintf(stderr, " (%.2f, %.2f)", w.position_world.x(), w.position_world.z());
+      std::fprintf(stderr, " (x, z m) from %.2f s\n", p.start_time_s);
+    }
   // Missions start with the laser off. The mission's first command switches it off anyway;
   // before that command arrives (one serial round trip) the beam is wherever the previous user
   // left it, which no engine can guard.
