@@ -215,16 +215,19 @@ ldv::sim::Scene vary(ldv::sim::Scene scene, std::mt19937_64& rng, const Options&
     p.speech_file.clear();
     p.talking.clear();
     p.shirt_rgb = {uniform(rng, 0.1, 0.9), uniform(rng, 0.1, 0.9), uniform(rng, 0.1, 0.9)};
-    // Where the followed person walks: the crosser's line of sight is the rig's to it, and they
-    // cross nearer than the person (in the lab, where the person walks 3-3.5 m from the rig, the
-    // crossing is 1.6-2.1 m out).
+    // The crosser's line of sight is the rig's to where the followed person walks. They cross at
+    // 4 m or more: nearer is the rig's own space, which the mission's watch leaves unwatched and
+    // asks to be kept clear (MissionOptions::watch_beam_from_m, 3.5 m). Crossers 1.5-2 m from the
+    // rig in the lab, out of the camera's view, met 201 beam events in seeds 1-160. In the
+    // corridor they cross between the rig and the person; in the lab, where the person walks
+    // 3-3.5 m out, behind them, through the beams to the surfaces beyond, and straight behind
+    // them when the line of sight leaves the room.
     Eigen::Vector3d target = Eigen::Vector3d::Zero();
     for (const ldv::sim::Waypoint& w : main.path) target += w.position_world / main.path.size();
-    const double near_m = std::clamp(0.5 * target.z(), 1.5, 4.0);
-    const double depth = uniform(rng, near_m, std::max(near_m + 0.5, target.z() - 1.5));
+    const double depth = uniform(rng, 4.0, std::max(5.0, target.z() - 1.5));
     const double half = uniform(rng, 1.0, 2.0);
-    const double x = target.x() * depth / std::max(1.0, target.z());  // on the line of sight
-    const Eigen::Vector3d centre{x, 0, depth};
+    Eigen::Vector3d centre{target.x() * depth / std::max(1.0, target.z()), 0, depth};
+    if (!walk_is_clear(fixtures, p, target, centre)) centre.x() = target.x();
     // 1-2 m each way, or as far as the walls let them.
     const auto reach = [&](const Eigen::Vector3d& dir, double want_m) {
       const auto hit = fixtures.cast_ray(centre - 0.9 * Eigen::Vector3d::UnitY(), dir, 0.0, false,
