@@ -49,7 +49,10 @@ struct Options {
   double slew_step_rad = 0.0005;
   bool zoomed_watch = false;  // ldv::control::use_zoomed_watch
   bool head_watch = true;     // ldv::control::MissionOptions::watch_heads
-  bool trace = false;         // the missions' log, phases and each violation's start on stderr
+  // BeamWatchParams::require_beam_in_view from this range (m; 0: off) out to view_to_m.
+  double beam_in_view_from_m = 0.0;
+  double beam_in_view_to_m = 8.0;
+  bool trace = false;  // the missions' log, phases and each violation's start on stderr
 };
 
 // A clock that lets an observer see every stretch of device time before it passes.
@@ -282,6 +285,12 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
   mo.detect_timeout_s = o.duration_s;
   if (o.zoomed_watch) ldv::control::use_zoomed_watch(mo);
   mo.watch_heads = o.head_watch;
+  if (o.beam_in_view_from_m > 0) {
+    mo.watch.require_beam_in_view = true;
+    mo.watch.view_near_fraction = 0.0;
+    mo.watch.view_from_m = o.beam_in_view_from_m;
+    mo.watch.view_to_m = o.beam_in_view_to_m;
+  }
   std::vector<TruthNoGo> truth_zones;
   out.no_go = uniform(rng, 0, 1) < o.no_go_rate;
   if (out.no_go) {
@@ -415,6 +424,13 @@ LDV_REGISTER_COMMAND(
       sub.add_flag("--wide-watch")->description("The wide watch (the default)");
       sub.add_flag("!--no-head-watch", o->head_watch,
                    "Do not keep the beam off the heads seen in the reference (before session 14)");
+      sub.add_option("--beam-in-view-from", o->beam_in_view_from_m,
+                     "Keep the laser off where the beam from this range (m) images outside the "
+                     "watched view (0: off, the default)")
+          ->check(CLI::Range(0.0, 100.0));
+      sub.add_option("--beam-in-view-to", o->beam_in_view_to_m,
+                     "... out to this range, or the followed person's farthest if farther (m)")
+          ->check(CLI::Range(0.0, 1000.0));
       sub.add_option("--no-go", o->no_go_rate, "Fraction of missions with a no-go zone")
           ->check(CLI::Range(0.0, 1.0));
       return [o](const ldv::cli::Context& ctx) {

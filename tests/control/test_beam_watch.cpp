@@ -289,6 +289,31 @@ TEST_F(BeamWatchTest, TheWatchedVibrometerKeepsTheLaserOffWhileBlocked) {
   EXPECT_TRUE(watched.set_laser(true).ok());
 }
 
+TEST_F(BeamWatchTest, AFixedStretchIsWatchedWhenThePersonsRangeIsUnknown) {
+  // No fixed zone with a range (a person cut by the border has no near bound): the stretch is
+  // view_from_m to view_to_m.
+  BeamWatchParams params;
+  params.require_beam_in_view = true;
+  params.view_near_fraction = 0.0;
+  params.view_from_m = 12.5;
+  params.view_to_m = 40.0;
+  BeamWatch watch(devices(), interlock, params);
+  watch.start(noisy_wall(1), camera(), {});
+  const geom::PanTilt in_view = aim_at({450, 240});
+  watch.set_beam(in_view);
+  EXPECT_FALSE(watch.hold_if_unwatched());
+  watch.set_beam({in_view.pan_rad + 0.1, in_view.tilt_rad});
+  EXPECT_TRUE(watch.hold_if_unwatched());
+  EXPECT_FALSE(*ldv->laser_on());
+  // Without a stretch (no range known, none given) nothing is held.
+  BeamWatchParams unset;
+  unset.require_beam_in_view = true;
+  BeamWatch idle(devices(), interlock, unset);
+  idle.start(noisy_wall(1), camera(), {});
+  idle.set_beam({in_view.pan_rad + 0.1, in_view.tilt_rad});
+  EXPECT_FALSE(idle.hold_if_unwatched());
+}
+
 TEST_F(BeamWatchTest, LongFocusMovesGoInPiecesWithALookChanceBetween) {
   BeamWatchParams params;
   params.focus_steps_per_look = 500;

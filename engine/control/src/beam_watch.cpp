@@ -218,9 +218,12 @@ bool BeamWatch::explained(const cv::Rect& region) const {
 }
 
 bool BeamWatch::unwatched(geom::PanTilt at) const {
-  if (!p_.require_beam_in_view || !view_range_m_) return false;
-  return !interlock_.beam_in_view(at, camera_, p_.view_near_fraction * view_range_m_->first,
-                                  view_range_m_->second, p_.view_margin_px);
+  if (!p_.require_beam_in_view) return false;
+  const double near_m =
+      std::max(view_range_m_ ? p_.view_near_fraction * view_range_m_->first : 0.0, p_.view_from_m);
+  const double far_m = std::max(view_range_m_ ? view_range_m_->second : 0.0, p_.view_to_m);
+  if (!(far_m > near_m)) return false;  // no stretch to see
+  return !interlock_.beam_in_view(at, camera_, near_m, far_m, p_.view_margin_px);
 }
 
 bool BeamWatch::hold_if_unwatched() {

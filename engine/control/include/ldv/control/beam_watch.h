@@ -39,17 +39,23 @@ struct BeamWatchParams {
   // The tallest person the far bound allows for (m), with the box error: a changed region of
   // image height h lies nearer than tallest_m * f / h (part of a person is no taller than all).
   double tallest_m = 2.3;
-  // The watch sees only its view: a resting beam whose stretch from view_near_fraction of the
-  // followed person's nearest range to their farthest (the fixed zones' range bounds) images
-  // outside it, `view_margin_px` in from the border, is unwatched, and the laser stays off there
+  // The watch sees only its view: a resting beam whose stretch from the farther of
+  // view_near_fraction of the followed person's nearest range (the fixed zones' range bounds)
+  // and view_from_m, out to the farther of their farthest range and view_to_m, images outside
+  // it, `view_margin_px` in from the border, is unwatched, and the laser stays off there
   // (ldv-bench safety, seed 19: the first move to a candidate left the beam outside the zoomed
   // view, the spot searches kept the laser on there for seconds, and a crosser at 8 m, in front
-  // of the person at 20 m, walked into it unseen). The beam's first metres, nearer than that,
-  // stay outside a zoomed view whatever is done: nobody there can be seen. Off by default: on
-  // seeds 1-20 of ldv-bench safety it removed seed 19's two events but halved the missions that
-  // reached listening (12 -> 6 of 20; the refused spot searches end candidates).
+  // of the person at 20 m, walked into it unseen). The beam's first metres stay outside the view
+  // whatever is done: nobody there can be seen. Off unless required: on seeds 1-20 of ldv-bench
+  // safety the stretch from half the person's nearest range removed seed 19's two events but
+  // halved the missions that reached listening (12 -> 6 of 20; the refused spot searches end
+  // candidates). From 3.5 m (the rig's own space, MissionOptions::watch_beam_from_m) to 8 m,
+  // on seeds 1-80 after the lab's crossers came into the lab (`ldv-bench safety
+  // --beam-in-view-from 3.5`), it left 4 events of 13 but 17 missions of 39 listening.
   bool require_beam_in_view = false;
   double view_near_fraction = 0.5;
+  double view_from_m = 0.0;
+  double view_to_m = 0.0;
   double view_margin_px = 2.0;
 };
 
