@@ -31,9 +31,9 @@ struct BeamWatchParams {
   double head_fraction = 0.0;
   double period_s = 0.15;  // device time between looks
   // The longest focus move made without a look: longer ones are split, since a move blocks the
-  // caller until the lens arrives (ldv-bench safety, seed 70 before session 15: a 1800-step move
-  // to a candidate's predicted step stood the lit beam still for 0.46 s without a look, and the
-  // followed person, hidden behind the lab's checkerboard, came into it; the simulated person
+  // caller until the lens arrives (ldv-bench safety, seed 70 before session 15: a 946-step move
+  // to a candidate's predicted step left the lit beam 0.37 s without a look, and the followed
+  // person, hidden behind the lab's checkerboard, came into it; the simulated person
   // walked through the board, but somebody stepping out from behind an occluder meets the same
   // gap). The OFV-505's motor covers 500 steps in about 0.13 s; each split costs a command round
   // trip and a settle.
