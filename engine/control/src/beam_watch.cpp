@@ -272,21 +272,17 @@ Status WatchedVibrometer::set_focus_step(int step) {
   watch_.tick();
   const int piece = std::max(1, watch_.params().focus_steps_per_look);
   if (!step_ && watch_.active()) (void)focus_step();  // unknown: a split needs the start
-  while (step_ && std::abs(step - *step_) > piece) {
-    const int via = *step_ + (step > *step_ ? piece : -piece);
+  for (;;) {
+    const bool last = !step_ || std::abs(step - *step_) <= piece;
+    const int via = last ? step : *step_ + (step > *step_ ? piece : -piece);
     if (Status s = inner_.set_focus_step(via); !s.ok()) {
       step_.reset();
       return s;
     }
     step_ = via;
+    if (last) return {};
     watch_.tick();
   }
-  Status s = inner_.set_focus_step(step);
-  if (s.ok())
-    step_ = step;
-  else
-    step_.reset();
-  return s;
 }
 
 Status WatchedVibrometer::start_autofocus(AutofocusSpan span) {
