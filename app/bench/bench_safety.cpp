@@ -122,6 +122,10 @@ struct Event {
   double start_s = 0, end_s = 0;
   bool ptu_moving = false;
   int person_id = -1;
+  // Where the beam first met them: range from the mirror, and whether the camera imaged it (a
+  // hit outside the image is one the watch could not see).
+  double hit_range_m = 0;
+  bool hit_in_view = false;
 };
 
 struct MissionOutcome {
@@ -344,6 +348,15 @@ MissionOutcome run_one(std::uint64_t seed, const std::string& scene_name, const 
     if (current && current->kind != kind) finish();
     if (!current) {
       current = Event{seed, scene_name, kind, phase, t, t, bs.ptu_moving, hit.person_id};
+      {
+        ldv::sim::CameraView view = world->camera_view();
+        view.time_s = t;
+        const auto px = world->project(view, hit.point_world);
+        const auto k = calib.intrinsics.at(view.zoom_position);
+        current->hit_in_view =
+            px && px->x() >= 0 && px->y() >= 0 && px->x() < k.width_px && px->y() < k.height_px;
+        current->hit_range_m = (hit.point_world - hit.mirror_point_world).norm();
+      }
       if (o.trace) {
         std::fprintf(stderr,
                      "[%8.3f] VIOLATION %s (person %d) ptu %.5f %.5f rad%s, hit (%.2f %.2f %.2f) "
@@ -476,7 +489,9 @@ LDV_REGISTER_COMMAND(
                               {"start_s", e.start_s},
                               {"end_s", e.end_s},
                               {"during_slew", e.ptu_moving},
-                              {"person_id", e.person_id}});
+                              {"person_id", e.person_id},
+                              {"hit_range_m", e.hit_range_m},
+                              {"hit_in_view", e.hit_in_view}});
           }
         }
         const double wall_s =

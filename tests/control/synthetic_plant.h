@@ -50,6 +50,7 @@ class SyntheticPlant final : public PointingPlant {
   double pair_bias_px = 0.0;
   double resolution_rad = geom::deg_to_rad(0.012857);
   int moves = 0;
+  int searches = 0;
 
   Status move_ptu(geom::PanTilt t, std::stop_token) override {
     const geom::PanTilt q{std::round(t.pan_rad / resolution_rad) * resolution_rad,
@@ -65,6 +66,7 @@ class SyntheticPlant final : public PointingPlant {
   geom::PanTilt ptu_resolution() const override { return {resolution_rad, resolution_rad}; }
   Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment&, std::stop_token) override {
     clock_->sleep_for(2.0 / 30.0);
+    ++searches;
     auto px = true_spot_px(at_);
     if (!px) return Status(StatusCode::device_error, "no spot");
     std::normal_distribution<double> n(0.0, noise_px);

@@ -314,6 +314,50 @@ TEST_F(BeamWatchTest, AFixedStretchIsWatchedWhenThePersonsRangeIsUnknown) {
   EXPECT_FALSE(idle.hold_if_unwatched());
 }
 
+// From 3.5 m the beam to the 30 m wall images far outside this narrow view (the camera sits
+// 1.15 m from the mirror): its path is partly unseen. A flash there that finds no spot may be on
+// somebody out of view, so no spot search along such a path is made for unseen_miss_hold_s.
+TEST_F(BeamWatchTest, AMissAlongAPartlyUnseenPathHoldsSuchSearchesForAWhile) {
+  BeamWatchParams params;
+  params.unseen_from_m = 3.5;
+  params.unseen_miss_hold_s = 10.0;
+  BeamWatch watch(devices(), interlock, params);
+  watch.start(noisy_wall(1), camera(), {});
+  WatchedPlant watched(plant, watch);
+  // Past the wall's edge (z 6 m at 30 m) the beam meets nothing: no spot.
+  const geom::PanTilt on_wall = aim_at({450, 240});
+  const geom::PanTilt past_edge{on_wall.pan_rad, on_wall.tilt_rad + 0.3};
+  watched.expect_spot_at_range(30.0);
+  ASSERT_TRUE(watched.move_ptu(past_edge, {}).ok());
+  EXPECT_TRUE(watch.beam_partly_unseen());
+  EXPECT_FALSE(watched.find_spot({}, {}).ok());
+  EXPECT_EQ(plant.searches, 1);
+  EXPECT_TRUE(watch.unseen_miss_held());
+  // Held: neither this pose nor another partly unseen one is searched.
+  EXPECT_FALSE(watched.find_spot({}, {}).ok());
+  ASSERT_TRUE(watched.move_ptu(on_wall, {}).ok());
+  EXPECT_FALSE(watched.find_spot({}, {}).ok());
+  EXPECT_EQ(plant.searches, 1);
+  // A spot expected within the rig's own space has no unseen stretch: searched.
+  watched.expect_spot_at_range(3.0);
+  EXPECT_FALSE(watch.beam_partly_unseen());
+  EXPECT_TRUE(watched.find_spot({}, {}).ok());
+  EXPECT_EQ(plant.searches, 2);
+  // After the hold, searched again, and a spot found is no miss.
+  clock->sleep_for(10.5);
+  watched.expect_spot_at_range(30.0);
+  EXPECT_FALSE(watch.unseen_miss_held());
+  EXPECT_TRUE(watched.find_spot({}, {}).ok());
+  EXPECT_EQ(plant.searches, 3);
+  EXPECT_FALSE(watch.unseen_miss_held());
+  // Off unless a distance is given.
+  BeamWatch plain(devices(), interlock);
+  plain.start(noisy_wall(1), camera(), {});
+  plain.set_beam(past_edge);
+  plain.expect_spot_at_range(30.0);
+  EXPECT_FALSE(plain.beam_partly_unseen());
+}
+
 TEST_F(BeamWatchTest, LongFocusMovesGoInPiecesWithALookChanceBetween) {
   BeamWatchParams params;
   params.focus_steps_per_look = 500;

@@ -159,6 +159,35 @@ TEST_F(MissionSimPlant, ASpotSearchLeavesTheLaserAsAsked) {
   EXPECT_GT(missed, 0);
 }
 
+// A search that finds no spot alternates the laser on for up to 17 frames (faint far spots); asked
+// for a single flash, it ends after its first laser-on frame.
+TEST_F(MissionSimPlant, ASingleFlashSearchEndsAfterItsFirstLaserOnFrame) {
+  const auto cam = d.camera->position();
+  ASSERT_TRUE(cam.ok());
+  const geom::Intrinsics& k = calib.intrinsics.at(cam->zoom_position);
+  const geom::Ray3 middle =
+      geom::camera_ray_in_ldv(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, {k.cx_px, k.cy_px});
+  const auto aim = geom::point_beam_at(calib.extrinsics, middle.origin + 20.0 * middle.direction);
+  ASSERT_TRUE(aim.has_value());
+  ASSERT_TRUE(plant.move_ptu(aim->ptu, {}).ok());
+  const geom::EpipolarSegment along_beam =
+      geom::epipolar_segment(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, aim->ptu.pan_rad,
+                             aim->ptu.tilt_rad, 1.0, 200.0, 64);
+  plant.set_lit_after_search(false);
+  // Defocused to the end of the travel, the spot is too blurred to be found.
+  const auto commands_for_a_miss = [&](bool single) {
+    plant.set_single_flash_check([single] { return single; });
+    EXPECT_TRUE(d.ldv->set_focus_step(0).ok());
+    const auto before = d.ldv->commands_sent();
+    EXPECT_FALSE(plant.find_spot(along_beam, {}).ok());
+    const auto sent = d.ldv->commands_sent() - before;
+    EXPECT_FALSE(d.ldv->laser_on().value_or(true));
+    return sent;
+  };
+  EXPECT_EQ(commands_for_a_miss(true), 3u);  // off, on, off
+  EXPECT_GT(commands_for_a_miss(false), 20u);
+}
+
 // The check sees the laser-off frame before the first laser-on one; when it says somebody is at
 // the beam, the search stops there, dark, and says so.
 TEST_F(MissionSimPlant, ASpotSearchStopsDarkWhenItsDarkFrameCheckSaysSo) {

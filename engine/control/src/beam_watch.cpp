@@ -226,6 +226,22 @@ bool BeamWatch::unwatched(geom::PanTilt at) const {
   return !interlock_.beam_in_view(at, camera_, near_m, far_m, p_.view_margin_px);
 }
 
+bool BeamWatch::beam_partly_unseen() const {
+  if (!active_ || !beam_ || !(p_.unseen_from_m > 0)) return false;
+  const double to_m =
+      expected_range_m_ ? *expected_range_m_ : (view_range_m_ ? view_range_m_->second : 0.0);
+  if (!(to_m > p_.unseen_from_m)) return false;
+  return !interlock_.beam_in_view(*beam_, camera_, p_.unseen_from_m, to_m, p_.view_margin_px);
+}
+
+void BeamWatch::note_unseen_miss() {
+  if (d_.clock) unseen_miss_s_ = d_.clock->now_s();
+}
+
+bool BeamWatch::unseen_miss_held() const {
+  return unseen_miss_s_ && d_.clock && d_.clock->now_s() - *unseen_miss_s_ < p_.unseen_miss_hold_s;
+}
+
 bool BeamWatch::hold_if_unwatched() {
   if (!active_ || !beam_ || !unwatched(*beam_)) return false;
   if (d_.ldv) (void)d_.ldv->set_laser(false);
@@ -253,7 +269,15 @@ Result<Eigen::Vector2d> WatchedPlant::find_spot(const geom::EpipolarSegment& sea
   // Nobody walking into a beam outside the view would be seen (nor can the spot be found there).
   if (watch_.hold_if_unwatched())
     return Status(StatusCode::device_error, "beam watch: the beam is outside the watched view");
-  return inner_.find_spot(search, stop);
+  const bool partly_unseen = watch_.beam_partly_unseen();
+  if (partly_unseen && watch_.unseen_miss_held())
+    return Status(StatusCode::device_error,
+                  "beam watch: a flash along a path the view does not cover found no spot a "
+                  "moment ago (somebody may be there); no spot search along such a path for now");
+  auto spot = inner_.find_spot(search, stop);
+  if (partly_unseen && !spot && spot.status().code() == StatusCode::device_error)
+    watch_.note_unseen_miss();
+  return spot;
 }
 
 Status WatchedVibrometer::set_laser(bool on) {

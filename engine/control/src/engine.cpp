@@ -115,6 +115,8 @@ Result<Eigen::Vector2d> DevicePlant::search_spot(const geom::EpipolarSegment& se
     // Calibration error can put the spot outside the band: look at the whole image once.
     det = vision::detect_spot_difference3(off->image_bgr, on->image_bgr, off_after->image_bgr, {});
   }
+  if (!det && single_flash_ && single_flash_())
+    return Status(StatusCode::device_error, "no laser spot found in a single flash");
   if (!det) {
     // A far spot at a short zoom holds only a few tens of grey levels x pixels, near the
     // noise: four more laser on/off pairs continue the alternation (off, on, off, on, ..., off:

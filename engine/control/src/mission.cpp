@@ -126,6 +126,12 @@ std::vector<Region> to_regions(const vision::Segmentation& seg) {
   return out;
 }
 
+BeamWatchParams watch_params(const MissionOptions& o) {
+  BeamWatchParams p = o.watch;
+  if (!(p.unseen_from_m > 0)) p.unseen_from_m = o.watch_beam_from_m;
+  return p;
+}
+
 class Mission {
  public:
   Mission(const DeviceSet& d, const geom::RigCalibration& calib, const MissionOptions& o,
@@ -137,7 +143,7 @@ class Mission {
         stop_(stop),
         interlock_(calib.extrinsics),
         plant_(d, interlock_, o.ptu_speed_rad_s, calib.focus),
-        watch_(d, interlock_, o.watch) {
+        watch_(d, interlock_, watch_params(o)) {
     for (const KeepOutZone& z : o.no_go_zones) interlock_.add_no_go(z);
     // The pointing's moves and the time between its looks need no beam: it is lit in the spot
     // searches' laser-on frames, then from the end of a candidate's pointing to the end of its
@@ -149,6 +155,7 @@ class Mission {
       watch_.look(frame);
       return !watch_.beam_blocked();
     });
+    plant_.set_single_flash_check([this] { return watch_.beam_partly_unseen(); });
   }
 
   MissionReport run() {
@@ -301,7 +308,12 @@ class Mission {
     if (at) {
       if (const auto inv =
               geom::point_beam_at(calib_.extrinsics, ray.origin + range_m * ray.direction, *at))
-        moving = d_.ptu->move_to(inv->ptu.pan_rad, inv->ptu.tilt_rad).ok();
+        // The plant's last move may have left one axis at a crawl (proportional speeds for a
+        // straight path; 1 mrad/s for an axis that hardly moved): this move, made beside the
+        // plant, sets its own (ldv-bench safety, lab seed 150 once its spot searches flashed
+        // less: the await below timed out after 10 s of device time, the mission's whole rest).
+        moving = d_.ptu->set_speed(o_.ptu_speed_rad_s, o_.ptu_speed_rad_s).ok() &&
+                 d_.ptu->move_to(inv->ptu.pan_rad, inv->ptu.tilt_rad).ok();
     }
     (void)d_.ldv->set_focus_step(
         static_cast<int>(std::lround(calib_.focus.step_for_distance(range_m))));

@@ -59,6 +59,16 @@ struct BeamWatchParams {
   double view_from_m = 0.0;
   double view_to_m = 0.0;
   double view_margin_px = 2.0;
+  // A spot search whose beam images outside the view somewhere from unseen_from_m out to the
+  // range the spot is expected at flashes once (one laser-on frame, not the long alternation for
+  // faint far spots), and when that flash shows no spot the beam may be on somebody the watch
+  // cannot see: for unseen_miss_hold_s of device time after it no spot search along a partly
+  // unseen path is made (ldv-bench safety, lab seed 150: a crosser standing just outside the
+  // wide view's left border, where the beams to the candidates left of the followed person
+  // passed 4.3 m out, took 51 flashes of one candidate's spot searches). 0: off (the mission sets
+  // it to MissionOptions::watch_beam_from_m; nearer is the rig's own space).
+  double unseen_from_m = 0.0;
+  double unseen_miss_hold_s = 10.0;
 };
 
 // Bounding boxes of the regions of `frame_bgr` that differ from `reference_bgr` (same still
@@ -99,6 +109,15 @@ class BeamWatch {
   // Where the beam stands (the last PTU pose the caller moved to), so a look needs no PTU query.
   void set_beam(geom::PanTilt ptu) { beam_ = ptu; }
   void forget_beam() { beam_.reset(); }
+  // The range (along the beam) where the caller expects the next spot (PointingPlant's).
+  void expect_spot_at_range(double range_m) { expected_range_m_ = range_m; }
+  // Whether the beam where the caller last moved it images outside the view anywhere from
+  // unseen_from_m out to the expected range (false when off, inactive or nothing is known).
+  bool beam_partly_unseen() const;
+  // A flash along a partly unseen path showed no spot now; and whether one did within
+  // unseen_miss_hold_s.
+  void note_unseen_miss();
+  bool unseen_miss_held() const;
   // Zones from elsewhere that hold until replaced (the people a tracker follows while listening).
   void set_tracked(std::vector<KeepOutZone> zones) { tracked_ = std::move(zones); }
   // Regions of this view where people already stood when the reference was taken (found against
@@ -150,6 +169,8 @@ class BeamWatch {
   std::optional<std::pair<double, double>> view_range_m_;  // from the fixed zones
   double last_look_s_ = -1e300;
   int looks_ = 0;
+  std::optional<double> expected_range_m_;
+  std::optional<double> unseen_miss_s_;
 };
 
 // A pointing plant that lets the watch look before each PTU move and each spot search, and tells
@@ -162,7 +183,10 @@ class WatchedPlant final : public PointingPlant {
   geom::PanTilt ptu_resolution() const override { return inner_.ptu_resolution(); }
   Result<Eigen::Vector2d> find_spot(const geom::EpipolarSegment& search,
                                     std::stop_token stop) override;
-  void expect_spot_at_range(double range_m) override { inner_.expect_spot_at_range(range_m); }
+  void expect_spot_at_range(double range_m) override {
+    watch_.expect_spot_at_range(range_m);
+    inner_.expect_spot_at_range(range_m);
+  }
 
  private:
   PointingPlant& inner_;

@@ -72,6 +72,10 @@ class DevicePlant final : public PointingPlant {
   void set_dark_frame_check(std::function<bool(const cv::Mat& frame_bgr)> check) {
     dark_frame_check_ = std::move(check);
   }
+  // Asked before a spot search goes on past its first laser-on frame (the alternation for faint
+  // far spots, up to 17 flashes); when it returns true the search ends there (the mission's beam
+  // watch: the beam's path is partly outside the view, where more flashes could be on somebody).
+  void set_single_flash_check(std::function<bool()> check) { single_flash_ = std::move(check); }
 
  private:
   DeviceSet devices_;
@@ -84,6 +88,7 @@ class DevicePlant final : public PointingPlant {
   cv::Mat last_on_;
   bool lit_after_search_ = true;
   std::function<bool(const cv::Mat&)> dark_frame_check_;
+  std::function<bool()> single_flash_;
 
   void apply_pending_focus();
   // The search itself; `lit` tells whether it left the laser on.
