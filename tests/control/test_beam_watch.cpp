@@ -225,6 +225,31 @@ TEST_F(BeamWatchTest, StandingRegionsHoldUntilTheNextStart) {
   EXPECT_TRUE(interlock.person_zones().empty());
 }
 
+// With standing_hold_s, somebody found standing in one view is kept out of the next views too,
+// in the view they were found in, until the hold ends.
+TEST_F(BeamWatchTest, StandingRegionsOutliveTheNextStartByTheirHold) {
+  BeamWatchParams params;
+  params.standing_hold_s = 4.0;
+  BeamWatch watch(devices(), interlock, params);
+  watch.start(noisy_wall(1), camera(), {});
+  const geom::PanTilt beam = aim_at({450, 240});
+  watch.add_standing({{430, 150, 40, 120}});
+  ASSERT_FALSE(interlock.check_pose(beam).ok());
+  CameraPose turned = camera();
+  turned.pan_rad += 0.02;
+  watch.start(noisy_wall(1), turned, {});
+  EXPECT_FALSE(interlock.check_pose(beam).ok());  // at once, before any look
+  clock->sleep_for(3.0);
+  watch.look(noisy_wall(2));
+  ASSERT_EQ(interlock.person_zones().size(), 1u);
+  EXPECT_EQ(interlock.person_zones().front().label, "standing");
+  EXPECT_EQ(interlock.person_zones().front().camera.pan_rad, camera().pan_rad);
+  clock->sleep_for(1.5);
+  watch.look(noisy_wall(3));
+  EXPECT_TRUE(interlock.person_zones().empty());
+  EXPECT_TRUE(interlock.check_pose(beam).ok());
+}
+
 // A head seen in the reference (somebody who never moved) keeps the beam off the body below it
 // until the next start.
 TEST_F(BeamWatchTest, HeadsHoldTheirBodiesUntilTheNextStart) {

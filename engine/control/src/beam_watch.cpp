@@ -101,6 +101,11 @@ BeamWatch::BeamWatch(const DeviceSet& devices, SafetyInterlock& interlock, BeamW
 
 void BeamWatch::start(const cv::Mat& reference_bgr, const CameraPose& camera,
                       std::vector<KeepOutZone> fixed) {
+  const double now_s = d_.clock ? d_.clock->now_s() : 0.0;
+  if (p_.standing_hold_s > 0)
+    for (KeepOutZone& z : standing_)
+      earlier_standing_.emplace_back(std::move(z), now_s + p_.standing_hold_s);
+  std::erase_if(earlier_standing_, [&](const auto& e) { return e.second <= now_s; });
   reference_ = reference_bgr.clone();
   camera_ = camera;
   fixed_ = std::move(fixed);
@@ -117,7 +122,8 @@ void BeamWatch::start(const cv::Mat& reference_bgr, const CameraPose& camera,
   standing_.clear();
   blocked_ = false;
   active_ = !reference_.empty();
-  last_look_s_ = d_.clock ? d_.clock->now_s() : 0;
+  last_look_s_ = now_s;
+  if (active_ && !earlier_standing_.empty()) interlock_.set_persons(held_zones());
 }
 
 void BeamWatch::tick() {
@@ -140,6 +146,9 @@ std::vector<KeepOutZone> BeamWatch::held_zones() const {
   std::vector<KeepOutZone> zones = fixed_;
   zones.insert(zones.end(), tracked_.begin(), tracked_.end());
   zones.insert(zones.end(), standing_.begin(), standing_.end());
+  const double now_s = d_.clock ? d_.clock->now_s() : 0.0;
+  for (const auto& [zone, until_s] : earlier_standing_)
+    if (now_s < until_s) zones.push_back(zone);
   return zones;
 }
 

@@ -69,6 +69,12 @@ struct BeamWatchParams {
   // it to MissionOptions::watch_beam_from_m; nearer is the rig's own space).
   double unseen_from_m = 0.0;
   double unseen_miss_hold_s = 10.0;
+  // The zones of people found standing in a view (add_standing, add_heads) hold on for this long
+  // after the next start: somebody standing in the new reference shows no change against it,
+  // and the new view may not show them standing out either (ldv-bench safety, lab seed 22: a
+  // crosser whose head was found in one view, still standing 1 s later in the next, where the
+  // head was cut by the top border, took a flash there). 0: only until the next start.
+  double standing_hold_s = 0.0;
 };
 
 // Bounding boxes of the regions of `frame_bgr` that differ from `reference_bgr` (same still
@@ -122,8 +128,8 @@ class BeamWatch {
   void set_tracked(std::vector<KeepOutZone> zones) { tracked_ = std::move(zones); }
   // Regions of this view where people already stood when the reference was taken (found against
   // an empty view of the scene, empty_view.h): a change against the reference cannot show them.
-  // Each becomes a zone like a changed region's, held until the next start, and the interlock
-  // gets them at once.
+  // Each becomes a zone like a changed region's, held until the next start (and standing_hold_s
+  // after it), and the interlock gets them at once.
   void add_standing(const std::vector<cv::Rect>& regions);
   // Heads seen in this view (vision::skin_heads): people standing there whatever the reference
   // holds. Each one that no standing region and no detected person's zone already holds becomes
@@ -153,6 +159,8 @@ class BeamWatch {
   cv::Mat reference_;
   CameraPose camera_;
   std::vector<KeepOutZone> fixed_, tracked_, standing_;
+  // Standing zones of earlier views, each with the device time it holds until.
+  std::vector<std::pair<KeepOutZone, double>> earlier_standing_;
   // The zone for a region of this view that changed or stands out: walking room, head room
   // unless a person zone explains it, and that person's near bound when one holds it.
   KeepOutZone zone_for(const cv::Rect& region) const;

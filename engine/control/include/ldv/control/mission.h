@@ -70,8 +70,8 @@ struct MissionOptions {
   std::vector<KeepOutZone> no_go_zones;
   // Watching the still view for people walking into the beam path while candidates are tested
   // and while listening; head room above changes no person zone explains (a head the colour of
-  // the wall behind it).
-  BeamWatchParams watch{.head_fraction = 0.3};
+  // the wall behind it); people found standing in one view kept out for 4 s after it.
+  BeamWatchParams watch{.head_fraction = 0.3, .standing_hold_s = 4.0};
   // The watch also keeps out of where the zoomed view's reference differs from the detector's
   // background (empty_view.h): people who stood still since before it, whom no change shows.
   bool watch_standing = true;
