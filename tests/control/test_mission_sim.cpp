@@ -121,25 +121,31 @@ class MissionSimPlant : public ::testing::Test {
   DevicePlant plant{d, interlock, 0.5, calib.focus};
 
   void SetUp() override { ASSERT_TRUE(d.complete()); }
+
+  // Moves the beam through the middle pixel's ray 20 m out (it goes on to the corridor's end,
+  // 28 m away, whose spot images on the segment) and returns the beam's image from 1 to 200 m.
+  geom::EpipolarSegment aim_through_the_middle() {
+    const auto cam = d.camera->position();
+    EXPECT_TRUE(cam.ok());
+    if (!cam) return {};
+    const geom::Intrinsics& k = calib.intrinsics.at(cam->zoom_position);
+    const geom::Ray3 middle = geom::camera_ray_in_ldv(calib.extrinsics, k, cam->pan_rad,
+                                                      cam->tilt_rad, {k.cx_px, k.cy_px});
+    const auto aim = geom::point_beam_at(calib.extrinsics, middle.origin + 20.0 * middle.direction);
+    EXPECT_TRUE(aim.has_value());
+    if (!aim) return {};
+    EXPECT_TRUE(plant.move_ptu(aim->ptu, {}).ok());
+    return geom::epipolar_segment(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad,
+                                  aim->ptu.pan_rad, aim->ptu.tilt_rad, 1.0, 200.0, 64);
+  }
 };
 
 // A spot search leaves the laser as its caller asked: on (the operator's pointing ends on a lit
 // spot) or off (the mission lights it once its pointing has converged), whether it found the spot
 // or not.
 TEST_F(MissionSimPlant, ASpotSearchLeavesTheLaserAsAsked) {
-  // The beam aimed through the middle pixel's ray 20 m out: it goes on to the corridor's end,
-  // 28 m away, whose spot images on the segment.
-  const auto cam = d.camera->position();
-  ASSERT_TRUE(cam.ok());
-  const geom::Intrinsics& k = calib.intrinsics.at(cam->zoom_position);
-  const geom::Ray3 middle =
-      geom::camera_ray_in_ldv(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, {k.cx_px, k.cy_px});
-  const auto aim = geom::point_beam_at(calib.extrinsics, middle.origin + 20.0 * middle.direction);
-  ASSERT_TRUE(aim.has_value());
-  ASSERT_TRUE(plant.move_ptu(aim->ptu, {}).ok());
-  const geom::EpipolarSegment along_beam =
-      geom::epipolar_segment(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, aim->ptu.pan_rad,
-                             aim->ptu.tilt_rad, 1.0, 200.0, 64);
+  const geom::EpipolarSegment along_beam = aim_through_the_middle();
+  ASSERT_FALSE(along_beam.pixels.empty());
   int found = 0, missed = 0;
   for (const bool lit : {true, false}) {
     plant.set_lit_after_search(lit);
@@ -162,17 +168,8 @@ TEST_F(MissionSimPlant, ASpotSearchLeavesTheLaserAsAsked) {
 // A search that finds no spot alternates the laser on for up to 17 frames (faint far spots); asked
 // for a single flash, it ends after its first laser-on frame.
 TEST_F(MissionSimPlant, ASingleFlashSearchEndsAfterItsFirstLaserOnFrame) {
-  const auto cam = d.camera->position();
-  ASSERT_TRUE(cam.ok());
-  const geom::Intrinsics& k = calib.intrinsics.at(cam->zoom_position);
-  const geom::Ray3 middle =
-      geom::camera_ray_in_ldv(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, {k.cx_px, k.cy_px});
-  const auto aim = geom::point_beam_at(calib.extrinsics, middle.origin + 20.0 * middle.direction);
-  ASSERT_TRUE(aim.has_value());
-  ASSERT_TRUE(plant.move_ptu(aim->ptu, {}).ok());
-  const geom::EpipolarSegment along_beam =
-      geom::epipolar_segment(calib.extrinsics, k, cam->pan_rad, cam->tilt_rad, aim->ptu.pan_rad,
-                             aim->ptu.tilt_rad, 1.0, 200.0, 64);
+  const geom::EpipolarSegment along_beam = aim_through_the_middle();
+  ASSERT_FALSE(along_beam.pixels.empty());
   plant.set_lit_after_search(false);
   // Defocused to the end of the travel, the spot is too blurred to be found.
   const auto commands_for_a_miss = [&](bool single) {
