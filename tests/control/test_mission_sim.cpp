@@ -12,12 +12,15 @@
 #include "ldv/control/person_view.h"
 #include "ldv/geometry/pointing.h"
 #include "ldv/geometry/triangulation.h"
+#include "ldv/sim/render.h"
 #include "ldv/sim/scene.h"
 #include "ldv/sim/sim_camera.h"
 #include "ldv/sim/sim_devices.h"
 #include "ldv/sim/sim_ldv.h"
 #include "ldv/sim/truth.h"
 #include "ldv/sim/world.h"
+#include "ldv/vision/person_extent.h"
+#include "ldv/vision/segmentation.h"
 
 namespace ldv::control {
 namespace {
@@ -340,6 +343,40 @@ TEST(MissionSim, InterlockRefusesToPutTheBeamOnAPersonBox) {
       geom::point_beam_at(calib.extrinsics, world->world_from_ldv().inverse() * wall);
   ASSERT_TRUE(at_wall.has_value());
   EXPECT_TRUE(lock.check_pose(at_wall->ptu).ok()) << lock.check_pose(at_wall->ptu).to_string();
+}
+
+// Somebody standing still shows a moving-target detector only the part of them that moved.
+// The zone of such a torso lets the beam onto their head, nearer than the torso's height puts
+// them; grown by the view's regions (vision::person_extent), it keeps the head out.
+TEST(MissionSim, AStillPersonsTorsoGrownByTheViewsRegionsKeepsTheirHeadOut) {
+  std::shared_ptr<sim::World> world;
+  auto clock = make_clock(true);
+  DeviceSet d = sim::make_sim_devices_from_scene(sim::scene_path("corridor"), clock, 7, &world);
+  const auto calib = sim::dev_calibration_from_scene(*world);
+  const sim::Truth truth(world);
+  const sim::CameraView view{0, 0, 0, 0};
+  const auto boxes = truth.person_boxes(view);
+  ASSERT_FALSE(boxes.empty());
+  const cv::Rect whole = boxes.front().box;
+  ASSERT_GT(whole.height, 60);
+  const cv::Rect torso(whole.x + whole.width / 3, whole.y + whole.height / 4, whole.width / 3,
+                       whole.height / 3);
+  CameraPose cam;
+  cam.intrinsics = calib.intrinsics.at(0);
+  const auto people = truth.people(0);
+  ASSERT_FALSE(people.empty());
+  const auto at_head = geom::point_beam_at(
+      calib.extrinsics, world->world_from_ldv().inverse() * people.front().head_world);
+  ASSERT_TRUE(at_head.has_value());
+  SafetyInterlock lock(calib.extrinsics);
+  lock.set_persons({person_zone(person_view(torso, cam))});
+  EXPECT_TRUE(lock.check_pose(at_head->ptu).ok())
+      << "the torso's zone alone already keeps the head out";
+  sim::Renderer renderer(world);
+  const cv::Rect grown = vision::person_extent(vision::segment_fast(renderer.render(view)), torso);
+  EXPECT_GE((grown & whole).area(), 0.85 * whole.area()) << grown << " of " << whole;
+  lock.set_persons({person_zone(person_view(grown, cam))});
+  EXPECT_EQ(lock.check_pose(at_head->ptu).code(), StatusCode::out_of_range);
 }
 
 // A candidate whose spot cannot be found gives up its pointing once its budget is spent, instead

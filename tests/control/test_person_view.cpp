@@ -67,6 +67,19 @@ TEST(PersonView, AFragmentNotShapedLikeAPersonHasNoNearBound) {
   EXPECT_EQ(person_zone(person_view({300, 100, 70, 90}, camera(800))).near_m, 0.0);
 }
 
+// A box grown past what was seen of the person (vision::person_extent) keeps the far bound of
+// the height that was seen: the growth may have taken in a piece of wall above them.
+TEST(PersonView, AGrownBoxKeepsTheFarBoundOfTheHeightSeen) {
+  PersonView grown = person_view({300, 100, 60, 240}, camera(800));
+  const KeepOutZone own = person_zone(grown);
+  grown.far_bound_height_px = 120;
+  const KeepOutZone kept = person_zone(grown);
+  EXPECT_DOUBLE_EQ(kept.far_m, 2.0 * own.far_m);
+  EXPECT_DOUBLE_EQ(kept.near_m, own.near_m);  // the near bound is the grown box's: nearer
+  grown.far_bound_height_px = 400;            // never from more than the box itself
+  EXPECT_DOUBLE_EQ(person_zone(grown).far_m, own.far_m);
+}
+
 TEST(PersonView, ASliverOfSomebodyHasHeadRoomAboveIt) {
   // Shaped like a person: the zone starts a margin above the box.
   const KeepOutZone whole = person_zone(person_view({300, 100, 90, 250}, camera(800)));

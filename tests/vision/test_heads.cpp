@@ -9,6 +9,7 @@
 #include "ldv/sim/truth.h"
 #include "ldv/sim/world.h"
 #include "ldv/vision/heads.h"
+#include "ldv/vision/segmentation.h"
 
 namespace ldv::vision {
 namespace {
@@ -37,6 +38,25 @@ TEST(SkinHeads, AFaceIsAHeadAWoodenDoorAndAPoleAreNot) {
   EXPECT_LE(heads.front().width, 14);
   EXPECT_TRUE(skin_heads(grey_wall()).empty());
   EXPECT_TRUE(skin_heads(cv::Mat()).empty());
+}
+
+// A face in front of a brick-red wall, both inside the skin box (the lab's wall, as rendered):
+// by pixels they are one blob, far larger than a head, so no head; by the segmentation's
+// regions the face is a region of its own.
+TEST(SkinHeads, AFaceAgainstABrickWallIsFoundByItsRegion) {
+  const cv::Scalar brick(130, 146, 190), face(170, 191, 213);
+  cv::Mat img = grey_wall();
+  cv::rectangle(img, cv::Rect(0, 40, 640, 200), brick, cv::FILLED);
+  cv::ellipse(img, {300, 140}, {20, 24}, 0, 0, 360, face, cv::FILLED);
+  cv::Mat noise(img.size(), CV_8UC3);
+  cv::randn(noise, 0, 2);
+  cv::add(img, noise, img);
+  const cv::Rect truth(280, 116, 41, 49);
+  for (const cv::Rect& h : skin_heads(img)) EXPECT_LT((h & truth).area(), h.area() / 2) << h;
+  const auto heads = skin_heads(segment_fast(img));
+  ASSERT_EQ(heads.size(), 1u);
+  EXPECT_GE(double((heads.front() & truth).area()) / (heads.front() | truth).area(), 0.8)
+      << heads.front();
 }
 
 // The followed person of the corridor scene, in the wide view aimed at them: their head is found

@@ -12,6 +12,7 @@
 
 #if __has_include("ldv/vision/targets.h")
 #include "ldv/vision/heads.h"
+#include "ldv/vision/person_extent.h"
 #include "ldv/vision/segmentation.h"
 #include "ldv/vision/surfaces.h"
 #include "ldv/vision/targets.h"
@@ -518,6 +519,26 @@ class Mission {
     return order;
   }
 
+  // The detected person grown by the regions of this view that make up the rest of them
+  // (vision::person_extent): a detection of somebody standing still is the part of them that
+  // moved. The far bound stays the detection's: the grown box may take in a piece of wall.
+  PersonView whole_person(const PersonView& detected, const vision::Segmentation& seg) {
+    const cv::Rect box = vision::person_extent(seg, detected.box);
+    if (box == detected.box) return detected;
+    PersonView p = person_view(box, detected.camera);
+    p.cut_top |= detected.cut_top;
+    p.cut_bottom |= detected.cut_bottom;
+    p.cut_left |= detected.cut_left;
+    p.cut_right |= detected.cut_right;
+    p.far_bound_height_px = detected.far_bound_height_px > 0
+                                ? std::min(detected.far_bound_height_px, detected.box.height)
+                                : detected.box.height;
+    log("info", "person grown to (" + std::to_string(box.x) + ", " + std::to_string(box.y) + ") " +
+                    std::to_string(box.width) + "x" + std::to_string(box.height) +
+                    " by the view's regions");
+    return p;
+  }
+
   // The regions of the watch's reference where it differs from the empty views kept: people
   // standing there since before it, whom no change against it can show.
   void watch_standing(const cv::Mat& reference_bgr, const CameraPose& cam) {
@@ -540,39 +561,48 @@ class Mission {
     return text;
   }
 
-  // The heads the watch's reference shows: people wherever they stood since.
-  void watch_heads(const cv::Mat& reference_bgr) {
-    const std::vector<cv::Rect> heads = vision::skin_heads(reference_bgr);
+  // The heads the watch's reference shows: people wherever they stood since. By pixels and by
+  // the segmentation's regions: each finds heads the other misses (a far head under the
+  // smallest region; a face one blob with the skin-toned wall behind it).
+  void watch_heads(const cv::Mat& reference_bgr, const vision::Segmentation& seg) {
+    std::vector<cv::Rect> heads = vision::skin_heads(reference_bgr);
+    for (const cv::Rect& r : vision::skin_heads(seg))
+      if (std::none_of(heads.begin(), heads.end(), [&](const cv::Rect& h) { return h == r; }))
+        heads.push_back(r);
     watch_.add_heads(heads);
     log("info", std::to_string(heads.size()) + " head(s) in view:" + boxes_text(heads));
   }
 
   // Steps 2-6 for the person in `person` (camera still at person.camera).
   // Fills `sel` as far as it gets: a failed selection keeps what it measured.
-  Status select(const PersonView& person, MissionSelection& sel) {
+  Status select(const PersonView& detected, MissionSelection& sel) {
     sel.started_s = now();
+    // Until this view's frame shows more of them, the zones are the detection's.
+    interlock_.set_persons(people_zones(detected));
+    phase("segmenting");
+    double t = now();
+    (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
+    auto frame = grab();
+    if (!frame) {
+      if (auto at = d_.ptu->position(); at) watch_.set_beam(*at);
+      return frame.status();
+    }
+    const vision::Segmentation seg = vision::segment_fast(*frame);
+    const PersonView person = whole_person(detected, seg);
     sel.person_centre_px = {person.box.x + 0.5 * person.box.width,
                             person.box.y + 0.5 * person.box.height};
     sel.person_height_px = person.box.height;
     const std::vector<KeepOutZone> people = people_zones(person);
     interlock_.set_persons(people);
-    phase("segmenting");
-    double t = now();
-    (void)d_.ldv->set_laser(false);  // the segmentation should not see the spot
-    auto frame = grab();
-    if (frame) {
-      watch_.start(*frame, person.camera, people);
-      if (o_.watch_standing) watch_standing(*frame, person.camera);
-      if (o_.watch_heads) watch_heads(*frame);
-    }
+    watch_.start(*frame, person.camera, people);
+    if (o_.watch_standing) watch_standing(*frame, person.camera);
+    if (o_.watch_heads) watch_heads(*frame, seg);
     // The laser stays off here: the beam still rests where the last selection left it, which
     // nothing needs lit. The first candidate's spot search lights it at a pose the interlock has
     // just passed (ldv-bench safety, wide watch, seed 898: lit at the old surface's pose for the
     // new selection, it stood there while the first candidate was refused, and the followed
     // person, 4 m from the rig, walked into it).
     if (auto at = d_.ptu->position(); at) watch_.set_beam(*at);
-    if (!frame) return frame.status();
-    const vision::Segmentation seg = vision::segment_fast(*frame);
     if (h_.on_regions) h_.on_regions(to_regions(seg));
     vision::SurfaceParams sp;
     sp.max_candidates = o_.max_candidates;

@@ -95,7 +95,9 @@ KeepOutZone person_zone(const PersonView& p) {
   // corridor, would forbid every surface behind them.
   // Likewise nothing nearer than the smallest range (1.4 m tall, same box error) can touch them.
   const double range_per_m = p.camera.intrinsics.fy_px / std::max(4, p.box.height);
-  z.far_m = 1.15 * 2.0 * range_per_m;
+  const int far_height_px =
+      p.far_bound_height_px > 0 ? std::min(p.far_bound_height_px, p.box.height) : p.box.height;
+  z.far_m = 1.15 * 2.0 * p.camera.intrinsics.fy_px / std::max(4, far_height_px);
   z.near_m = 1.4 * range_per_m / 1.15;
   // Cut at the top or bottom, the person is taller in the image than the box: nearer than its
   // height says, so no near bound (the far bound only grows, which is the safe side).

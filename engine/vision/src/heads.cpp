@@ -4,6 +4,20 @@
 
 namespace ldv::vision {
 
+namespace {
+// A head's size, shape and fill: `area_px` skin pixels in `box`.
+bool head_shaped(const cv::Rect& box, int area_px, const HeadParams& params) {
+  if (box.width <= 0 || box.height <= 0) return false;
+  if (area_px < params.min_area_px || box.width > params.max_side_px ||
+      box.height > params.max_side_px)
+    return false;
+  const double aspect = double(box.height) / box.width;
+  const double fill = double(area_px) / (double(box.width) * box.height);
+  return aspect >= params.min_aspect && aspect <= params.max_aspect && fill >= params.min_fill &&
+         fill <= params.max_fill;
+}
+}  // namespace
+
 std::vector<cv::Rect> skin_heads(const cv::Mat& frame_bgr, const HeadParams& params) {
   std::vector<cv::Rect> out;
   if (frame_bgr.empty() || frame_bgr.type() != CV_8UC3) return out;
@@ -19,13 +33,24 @@ std::vector<cv::Rect> skin_heads(const cv::Mat& frame_bgr, const HeadParams& par
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(skin, labels, stats, centroids, 8, CV_32S);
   for (int i = 1; i < n; ++i) {
-    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < params.min_area_px || w > params.max_side_px || h > params.max_side_px) continue;
-    const double aspect = double(h) / w, fill = double(area) / (double(w) * h);
-    if (aspect < params.min_aspect || aspect > params.max_aspect) continue;
-    if (fill < params.min_fill || fill > params.max_fill) continue;
-    out.emplace_back(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP), w, h);
+    const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                       stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    if (head_shaped(box, stats.at<int>(i, cv::CC_STAT_AREA), params)) out.push_back(box);
+  }
+  return out;
+}
+
+std::vector<cv::Rect> skin_heads(const Segmentation& seg, const HeadParams& params) {
+  std::vector<cv::Rect> out;
+  for (const Region& r : seg.regions) {
+    if (!head_shaped(r.bbox, r.area_px, params)) continue;
+    cv::Mat bgr(1, 1, CV_8UC3, cv::Scalar(r.mean_bgr[0], r.mean_bgr[1], r.mean_bgr[2]));
+    cv::Mat ycrcb;
+    cv::cvtColor(bgr, ycrcb, cv::COLOR_BGR2YCrCb);
+    const cv::Vec3b c = ycrcb.at<cv::Vec3b>(0, 0);
+    if (c[0] >= params.y_min && c[1] >= params.cr_min && c[1] <= params.cr_max &&
+        c[2] >= params.cb_min && c[2] <= params.cb_max)
+      out.push_back(r.bbox);
   }
   return out;
 }

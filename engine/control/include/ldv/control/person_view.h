@@ -15,6 +15,10 @@ struct PersonView {
   // The box ends at the image's border there: the person goes on beyond it (a person a few
   // metres from the rig is cut by the bottom of the image), so their size is unknown.
   bool cut_top = false, cut_bottom = false, cut_left = false, cut_right = false;
+  // The height (px) the zone's far bound comes from, when smaller than the box's: a box grown
+  // from the view's segmentation (vision::person_extent) may take in a piece of wall above the
+  // person, and a taller box puts the far bound nearer, in front of them. 0: the box's own.
+  int far_bound_height_px = 0;
 };
 
 // The box seen in `camera`, with the borders it touches marked as cuts.

@@ -15,6 +15,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "ldv/vision/segmentation.h"
+
 namespace ldv::vision {
 
 struct HeadParams {
@@ -31,5 +33,13 @@ struct HeadParams {
 
 // Boxes of head-like skin blobs in `frame_bgr` (CV_8UC3), in its pixels.
 std::vector<cv::Rect> skin_heads(const cv::Mat& frame_bgr, const HeadParams& params = {});
+
+// The same test on the regions of a colour segmentation of the frame: a region of skin colour
+// (its mean) with a head's size, shape and fill. It finds the face that the pixel test joins to
+// a skin-toned wall behind it (brick, terracotta: ldv-bench safety, lab seed 62, a crosser's
+// head and the wall behind as one 182 x 145 px blob), since the segmentation parts regions by
+// their colour difference, not only by the skin box. Heads under the segmentation's smallest
+// region (64 px) are the pixel test's.
+std::vector<cv::Rect> skin_heads(const Segmentation& seg, const HeadParams& params = {});
 
 }  // namespace ldv::vision
