@@ -42,18 +42,24 @@ TEST(SkinHeads, AFaceIsAHeadAWoodenDoorAndAPoleAreNot) {
 
 // A face in front of a brick-red wall, both inside the skin box (the lab's wall, as rendered):
 // by pixels they are one blob, far larger than a head, so no head; by the segmentation's
-// regions the face is a region of its own.
+// regions the face is a region of its own. A far head, a few pixels wide, is left to the pixels.
 TEST(SkinHeads, AFaceAgainstABrickWallIsFoundByItsRegion) {
   const cv::Scalar brick(130, 146, 190), face(170, 191, 213);
   cv::Mat img = grey_wall();
   cv::rectangle(img, cv::Rect(0, 40, 640, 200), brick, cv::FILLED);
   cv::ellipse(img, {300, 140}, {20, 24}, 0, 0, 360, face, cv::FILLED);
+  // A thin skin-toned piece, 9 x 19 px: under the regions' smallest side, the pixel test's.
+  cv::ellipse(img, {500, 360}, {4, 9}, 0, 0, 360, face, cv::FILLED);
   cv::Mat noise(img.size(), CV_8UC3);
   cv::randn(noise, 0, 2);
   cv::add(img, noise, img);
   const cv::Rect truth(280, 116, 41, 49);
   for (const cv::Rect& h : skin_heads(img)) EXPECT_LT((h & truth).area(), h.area() / 2) << h;
-  const auto heads = skin_heads(segment_fast(img));
+  const Segmentation seg = segment_fast(img);
+  HeadParams any_side;
+  any_side.min_region_side_px = 0;
+  EXPECT_EQ(skin_heads(seg, any_side).size(), 2u);  // the thin piece is a region of its own
+  const auto heads = skin_heads(seg);
   ASSERT_EQ(heads.size(), 1u);
   EXPECT_GE(double((heads.front() & truth).area()) / (heads.front() | truth).area(), 0.8)
       << heads.front();

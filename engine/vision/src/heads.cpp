@@ -1,5 +1,6 @@
 #include "ldv/vision/heads.h"
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 namespace ldv::vision {
@@ -43,6 +44,7 @@ std::vector<cv::Rect> skin_heads(const cv::Mat& frame_bgr, const HeadParams& par
 std::vector<cv::Rect> skin_heads(const Segmentation& seg, const HeadParams& params) {
   std::vector<cv::Rect> out;
   for (const Region& r : seg.regions) {
+    if (std::min(r.bbox.width, r.bbox.height) < params.min_region_side_px) continue;
     if (!head_shaped(r.bbox, r.area_px, params)) continue;
     cv::Mat bgr(1, 1, CV_8UC3, cv::Scalar(r.mean_bgr[0], r.mean_bgr[1], r.mean_bgr[2]));
     cv::Mat ycrcb;

@@ -29,6 +29,12 @@ struct HeadParams {
   // narrower still (ldv-bench safety, seed 449: 9 x 20 px).
   double min_aspect = 0.6, max_aspect = 2.5;
   double min_fill = 0.4, max_fill = 0.9;  // skin pixels / box area
+  // By regions only: no head with a side under this. A face joins a wall behind it when the
+  // head is near and large (crossers 4 m from the rig: 40 px and more even in the widest view);
+  // the small far heads are the pixel test's. A thin skin-toned piece of the corridor's woodwork
+  // (8 x 18 px) taken for one kept the beam off the candidates beside the followed person for
+  // three selections (ldv-bench mission, seed 101).
+  int min_region_side_px = 12;
 };
 
 // Boxes of head-like skin blobs in `frame_bgr` (CV_8UC3), in its pixels.
