@@ -1,15 +1,10 @@
 #include <gtest/gtest.h>
 
-#include <memory>
 #include <opencv2/imgproc.hpp>
 
-#include "ldv/geometry/pointing.h"
-#include "ldv/sim/render.h"
-#include "ldv/sim/scene.h"
-#include "ldv/sim/truth.h"
-#include "ldv/sim/world.h"
 #include "ldv/vision/heads.h"
 #include "ldv/vision/segmentation.h"
+#include "sim_person.h"
 
 namespace ldv::vision {
 namespace {
@@ -68,23 +63,10 @@ TEST(SkinHeads, AFaceAgainstABrickWallIsFoundByItsRegion) {
 // The followed person of the corridor scene, in the wide view aimed at them: their head is found
 // on the head of their true box (the top eighth of a person's height).
 TEST(SkinHeads, TheCorridorsPersonsHeadIsFoundOnTopOfThem) {
-  auto world = std::make_shared<sim::World>(sim::load_scene(sim::scene_path("corridor")), 1);
-  sim::Renderer renderer(world);
-  const sim::Truth truth(world);
-  const auto people = truth.people(0.0);
-  ASSERT_FALSE(people.empty());
-  const geom::RigExtrinsics rig = truth.rig_extrinsics();
-  const Eigen::Vector3d mid = 0.5 * (people.front().head_world + people.front().feet_world);
-  const Eigen::Vector3d dir = (truth.to_ldv(mid) - rig.camera_t_in_ldv_m).normalized();
-  const auto pt = geom::solve_pan_tilt_for_vector(rig.camera_r0, Eigen::Vector3d::UnitZ(), dir, {});
-  ASSERT_TRUE(pt.has_value());
-  sim::CameraView view;
-  view.pan_rad = pt->pan_rad;
-  view.tilt_rad = pt->tilt_rad;
-  const cv::Mat frame = renderer.render(view);
-  const auto boxes = truth.person_boxes(view);
-  ASSERT_FALSE(boxes.empty());
-  const cv::Rect person = boxes.front().box;
+  const auto seen = testing::sim_person("corridor");
+  ASSERT_TRUE(seen.has_value());
+  const cv::Mat& frame = seen->frame;
+  const cv::Rect person = seen->truth;
   ASSERT_GT(person.height, 40);
   const cv::Rect head_band(person.x, person.y, person.width, person.height / 8 + 2);
   bool found = false;
