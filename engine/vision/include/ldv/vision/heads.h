@@ -11,7 +11,8 @@
 // compact (an ellipse fills about 0.79 of its box), while a door or a panel is a rectangle that
 // fills its box, so blobs that fill it almost wholly are walls. What slips through is kept out
 // needlessly: the safe side. Not found: a head seen from behind (hair only), a face against
-// skin-toned wood (one blob with it), and anyone whose skin lies outside the box.
+// skin-toned wood (one blob with it: the test on segmentation regions below parts them when the
+// head is large), and anyone whose skin lies outside the box.
 #include <opencv2/core.hpp>
 #include <vector>
 
