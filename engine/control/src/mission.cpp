@@ -525,18 +525,10 @@ class Mission {
   PersonView whole_person(const PersonView& detected, const vision::Segmentation& seg) {
     const cv::Rect box = vision::person_extent(seg, detected.box);
     if (box == detected.box) return detected;
-    PersonView p = person_view(box, detected.camera);
-    p.cut_top |= detected.cut_top;
-    p.cut_bottom |= detected.cut_bottom;
-    p.cut_left |= detected.cut_left;
-    p.cut_right |= detected.cut_right;
-    p.far_bound_height_px = detected.far_bound_height_px > 0
-                                ? std::min(detected.far_bound_height_px, detected.box.height)
-                                : detected.box.height;
     log("info", "person grown to (" + std::to_string(box.x) + ", " + std::to_string(box.y) + ") " +
                     std::to_string(box.width) + "x" + std::to_string(box.height) +
                     " by the view's regions");
-    return p;
+    return grown_person(detected, box);
   }
 
   // The regions of the watch's reference where it differs from the empty views kept: people

@@ -14,6 +14,11 @@ void keep_cuts(PersonView& p, const PersonView& from) {
   p.cut_left |= from.cut_left;
   p.cut_right |= from.cut_right;
 }
+
+// The height the far bound comes from: the box's, or a smaller one seen of them before it grew.
+int far_height_px(const PersonView& p) {
+  return p.far_bound_height_px > 0 ? std::min(p.far_bound_height_px, p.box.height) : p.box.height;
+}
 }  // namespace
 
 PersonView person_view(const cv::Rect& box, const CameraPose& camera) {
@@ -64,6 +69,13 @@ PersonView no_smaller_than(const PersonView& now, const PersonView& known) {
   return p;
 }
 
+PersonView grown_person(const PersonView& seen, const cv::Rect& box) {
+  PersonView p = person_view(box, seen.camera);
+  keep_cuts(p, seen);
+  p.far_bound_height_px = far_height_px(seen);
+  return p;
+}
+
 KeepOutZone person_zone(const PersonView& p) {
   // Keep-out box with a margin of a quarter of the person's width: the beam never crosses it.
   // The width is at least 0.35 of the height (shoulders and swinging arms): a box mapped from
@@ -95,9 +107,7 @@ KeepOutZone person_zone(const PersonView& p) {
   // corridor, would forbid every surface behind them.
   // Likewise nothing nearer than the smallest range (1.4 m tall, same box error) can touch them.
   const double range_per_m = p.camera.intrinsics.fy_px / std::max(4, p.box.height);
-  const int far_height_px =
-      p.far_bound_height_px > 0 ? std::min(p.far_bound_height_px, p.box.height) : p.box.height;
-  z.far_m = 1.15 * 2.0 * p.camera.intrinsics.fy_px / std::max(4, far_height_px);
+  z.far_m = 1.15 * 2.0 * p.camera.intrinsics.fy_px / std::max(4, far_height_px(p));
   z.near_m = 1.4 * range_per_m / 1.15;
   // Cut at the top or bottom, the person is taller in the image than the box: nearer than its
   // height says, so no near bound (the far bound only grows, which is the safe side).

@@ -40,6 +40,10 @@ cv::Rect at_least_size_of(const cv::Rect& box, const cv::Rect& known, const cv::
 // `known` (an earlier view of them, mapped into now's camera); see at_least_size_of.
 PersonView no_smaller_than(const PersonView& now, const PersonView& known);
 
+// `seen` with its box grown to `box` (the rest of them found in the view: vision::person_extent),
+// in the same view: its cuts kept, and its far bound from the smallest height seen of them.
+PersonView grown_person(const PersonView& seen, const cv::Rect& box);
+
 // The keep-out zone of a person's box: widened, with margins, open past the borders that cut it,
 // and bounded in range by what a person of that image height can be at.
 KeepOutZone person_zone(const PersonView& p);
